@@ -1,0 +1,84 @@
+"""Indexed triangle meshes as plain numpy arrays.
+
+Canonical arrays (one row per vertex; a vertex is one distinct position/texcoord/normal triple):
+
+    positions : (N, 3) float64
+    normals   : (N, 3) float64, unit length, or None when a file carries none
+    texcoords : (N, 2) float64, or None
+    indices   : (F, 3) int64, counter-clockwise seen from the front side
+
+float64 on the CPU; conversion to float32 happens only when a backend fills GPU or raster buffers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _rows(name: str, array, width: int, dtype) -> np.ndarray:
+    out = np.ascontiguousarray(array, dtype=dtype)
+    if out.ndim != 2 or out.shape[1] != width:
+        raise ValueError(f"{name} must have shape (N, {width}), got {out.shape}")
+    return out
+
+
+@dataclass(slots=True, eq=False)
+class MeshData:
+    """An indexed triangle mesh; the constructor coerces dtypes and checks shapes and ranges.
+
+    Raises:
+        ValueError: wrong shapes, attribute arrays of different lengths, indices out of range or
+            non-finite values.  These are programming errors, not user errors.
+    """
+
+    positions: np.ndarray
+    indices: np.ndarray
+    normals: np.ndarray | None = None
+    texcoords: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        self.positions = _rows("positions", self.positions, 3, np.float64)
+        self.indices = _rows("indices", np.asarray(self.indices).reshape(-1, 3), 3, np.int64)
+        n = len(self.positions)
+        if self.normals is not None:
+            self.normals = _rows("normals", self.normals, 3, np.float64)
+        if self.texcoords is not None:
+            self.texcoords = _rows("texcoords", self.texcoords, 2, np.float64)
+        for name in ("normals", "texcoords"):
+            arr = getattr(self, name)
+            if arr is not None and len(arr) != n:
+                raise ValueError(f"{name} has {len(arr)} rows for {n} positions")
+        for name in ("positions", "normals", "texcoords"):
+            arr = getattr(self, name)
+            if arr is not None and not np.isfinite(arr).all():
+                raise ValueError(f"{name} contains NaN or infinity")
+        if self.indices.size and (self.indices.min() < 0 or self.indices.max() >= n):
+            raise ValueError(f"indices out of range 0..{n - 1}")
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.indices)
+
+    @staticmethod
+    def concatenate(parts: list[MeshData]) -> MeshData:
+        """Join meshes into one, offsetting indices; attributes must be present in all or none."""
+        offsets = np.cumsum([0] + [p.vertex_count for p in parts[:-1]])
+
+        def joined(name):
+            arrays = [getattr(p, name) for p in parts]
+            if any(a is None for a in arrays):
+                return None
+            return np.concatenate(arrays)
+
+        return MeshData(
+            positions=np.concatenate([p.positions for p in parts]),
+            indices=np.concatenate([p.indices + o for p, o in zip(parts, offsets)]),
+            normals=joined("normals"),
+            texcoords=joined("texcoords"),
+        )

@@ -1,0 +1,57 @@
+"""Vector normalisation and automatic vertex normals that never produce NaN.
+
+    vectors   : (N, 3) float64
+    positions : (N, 3) float64; indices : (F, 3) int
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.tolerances import EPS_NORMAL2
+
+
+def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale: float = 1.0):
+    """Unit vectors and a validity mask.
+
+    Rows whose squared length is below ``EPS_NORMAL2 * scale**2`` cannot be normalised; they get
+    ``fallback`` (a unit vector, or an (N, 3) array of them) and ``valid`` is False there.
+
+    Returns:
+        unit : (N, 3) float64, every row of length 1
+        valid : (N,) bool
+    """
+    v = np.asarray(vectors, dtype=np.float64)
+    length2 = np.einsum("ij,ij->i", v, v)
+    valid = length2 > EPS_NORMAL2 * scale * scale
+    unit = np.empty_like(v)
+    unit[valid] = v[valid] / np.sqrt(length2[valid])[:, None]
+    fb = np.broadcast_to(np.asarray(fallback, dtype=np.float64), v.shape)
+    unit[~valid] = fb[~valid]
+    return unit, valid
+
+
+def vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Smooth normals: the sum of adjacent face normals weighted by triangle area.
+
+    The weight comes for free from the cross product of two edges (its length is twice the area),
+    which stays accurate for slivers where Heron's formula loses all precision.  Degenerate
+    triangles add nothing; a vertex with no usable face (isolated, or only degenerate faces)
+    gets +Y.  Never returns NaN.
+
+    Returns:
+        normals : (N, 3) float64, unit length
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    f = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
+    face = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+    face[~np.isfinite(face).all(axis=1)] = 0.0
+    # Scatter-add each face normal to its three corners (bincount is ~10x faster than add.at).
+    corners = f.ravel()
+    acc = np.stack(
+        [np.bincount(corners, np.repeat(face[:, k], 3), minlength=len(p)) for k in range(3)],
+        axis=1,
+    )
+    scale = float(np.ptp(p, axis=0).max()) if len(p) else 1.0
+    unit, _ = normalize(acc, scale=max(scale, 1e-300) ** 2)
+    return unit

@@ -1,0 +1,284 @@
+"""Reader of ``.3d`` and Wavefront OBJ models into one indexed :class:`MeshData`.
+
+Accepted (a superset of what the original engine read, so real-world OBJ files load):
+
+* ``v x y z [w]`` (also ``v x y z r g b`` vertex colours; ``w`` and colours are ignored),
+  ``vt u [v [w]]``, ``vn x y z`` (normalised on load);
+* ``f`` with 3 or more vertices (polygons are fan-triangulated), each ``v``, ``v/t``, ``v//n`` or
+  ``v/t/n``, 1-based, negative = relative to the vertices defined so far;
+* comments, blank lines, leading whitespace, CRLF, and ``o g s usemtl mtllib`` (ignored); any other
+  statement is ignored with one warning per keyword.
+
+OBJ indexes positions, texcoords and normals separately; GPUs want one index per vertex.  So each
+distinct (position, texcoord, normal) triple becomes one vertex, ordered by position index (a file
+written by :mod:`engine.io.obj_write` comes back in its own order).  Vertices without a normal get
+an area-weighted smooth normal from the faces sharing their position; a file with no texcoords or no
+normals at all gives ``texcoords``/``normals`` = None.
+
+Every error is a :class:`FormatError` naming ``file:line`` and what was expected.
+
+The common case is vectorised: each statement kind is converted in one numpy call and checked with
+array operations; only when a block fails to convert is it walked line by line to name the line.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from itertools import chain
+
+import numpy as np
+
+from engine.core.errors import FormatError, SourcePos
+from engine.core.mesh import MeshData
+from engine.core.normals import normalize, vertex_normals
+
+log = logging.getLogger("engine.io")
+
+_IGNORED = frozenset({"o", "g", "s", "usemtl", "mtllib"})
+# keyword -> (accepted component counts, components kept, what to say when wrong)
+_FLOAT_STATEMENTS = {
+    "v": ((3, 4, 6, 7), 3, "3 coordinates 'v x y z' (optionally w or r g b)"),
+    "vt": ((1, 2, 3), 2, "1 to 3 texture coordinates 'vt u v [w]'"),
+    "vn": ((3,), 3, "3 components 'vn x y z'"),
+}
+
+
+class _Block:
+    """The lines of one statement kind: 1-based line numbers and the text after the keyword."""
+
+    __slots__ = ("lines", "rests")
+
+    def __init__(self):
+        self.lines: list[int] = []
+        self.rests: list[str] = []
+
+
+def read_obj(path: str | os.PathLike) -> MeshData:
+    """Read a ``.3d``/OBJ file.
+
+    Raises:
+        FormatError: unreadable file, or a line that breaks the format (with file:line).
+    """
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as handle:
+            data = handle.read()
+    except OSError as exc:
+        raise FormatError(f"cannot read model: {exc.strerror}", SourcePos(name)) from None
+    return parse_obj(data.decode("utf-8", "replace"), name)
+
+
+def parse_obj(text: str, name: str = "<string>") -> MeshData:
+    """Parse OBJ text; ``name`` is used in error messages.  Raises FormatError."""
+    blocks = _split_statements(text, name)
+    arrays = {
+        kw: _float_rows(blocks.get(kw), kw, name) for kw in _FLOAT_STATEMENTS
+    }
+    faces = blocks.get("f")
+    if faces is None or not faces.lines:
+        return MeshData(np.zeros((0, 3)), np.zeros((0, 3), np.int64))
+    refs, counts = _face_refs(faces, name)
+    resolved = _resolve(refs, counts, faces, blocks, arrays, name)
+    return _assemble(resolved, counts, arrays)
+
+
+# --------------------------------------------------------------------------- statements
+
+
+def _split_statements(text: str, name: str) -> dict[str, _Block]:
+    blocks: dict[str, _Block] = {}
+    unknown: dict[str, int] = {}
+    for lineno, line in enumerate(text.split("\n"), start=1):
+        parts = line.split(None, 1)
+        if not parts or parts[0][0] == "#":
+            continue
+        kw = parts[0]
+        block = blocks.get(kw)
+        if block is None:
+            if kw in _IGNORED:
+                continue
+            if kw not in _FLOAT_STATEMENTS and kw != "f":
+                unknown.setdefault(kw, lineno)
+                continue
+            block = blocks[kw] = _Block()
+        block.lines.append(lineno)
+        block.rests.append(parts[1] if len(parts) > 1 else "")
+    for kw, first in unknown.items():
+        log.warning("%s:%d: ignored unsupported OBJ statement '%s'", name, first, kw[:20])
+    return blocks
+
+
+def _float_rows(block: _Block | None, kw: str, name: str) -> np.ndarray:
+    allowed, keep, expected = _FLOAT_STATEMENTS[kw]
+    if block is None:
+        return np.zeros((0, keep))
+    tokens = [r.split() for r in block.rests]
+    counts = np.fromiter(map(len, tokens), dtype=np.int64, count=len(tokens))
+    bad = ~np.isin(counts, allowed)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise FormatError(f"'{kw}' needs {expected}, got {counts[i]} values",
+                          SourcePos(name, block.lines[i]))
+    out = np.zeros((len(tokens), keep))
+    for c in np.unique(counts):
+        rows = np.flatnonzero(counts == c)
+        flat = list(chain.from_iterable(tokens[i] for i in rows)) if len(rows) < len(tokens) \
+            else list(chain.from_iterable(tokens))
+        try:
+            values = np.array(flat, dtype=np.float64).reshape(len(rows), c)
+        except ValueError:
+            _raise_first_bad_number(block, rows, kw, name)
+        take = min(c, keep)
+        out[rows, :take] = values[:, :take]
+    finite = np.isfinite(out).all(axis=1)
+    if not finite.all():
+        i = int(np.argmin(finite))
+        raise FormatError(f"'{kw}' has a non-finite number", SourcePos(name, block.lines[i]))
+    return out
+
+
+def _raise_first_bad_number(block: _Block, rows, kw: str, name: str):
+    for i in rows:
+        for tok in block.rests[i].split():
+            try:
+                float(tok)
+            except ValueError:
+                raise FormatError(f"'{kw}' expects numbers, got '{tok[:40]}'",
+                                  SourcePos(name, block.lines[i])) from None
+    raise AssertionError("a block failed to convert but every number parses")
+
+
+# --------------------------------------------------------------------------- faces
+
+
+def _face_refs(faces: _Block, name: str):
+    """Raw (v, t, n) references per face corner, 0 = absent, and the corner count per face."""
+    tokens = [r.split() for r in faces.rests]
+    counts = np.fromiter(map(len, tokens), dtype=np.int64, count=len(tokens))
+    if (counts < 3).any():
+        i = int(np.argmax(counts < 3))
+        raise FormatError(f"a face needs at least 3 vertices, got {counts[i]}",
+                          SourcePos(name, faces.lines[i]))
+    flat = list(chain.from_iterable(tokens))
+    refs = _uniform_refs(flat)
+    if refs is None:
+        refs = _mixed_refs(tokens, faces, name)
+    return refs, counts
+
+
+def _uniform_refs(flat: list[str]) -> np.ndarray | None:
+    """Fast path: every corner in one of the four forms.  None when the forms are mixed."""
+    s = len(flat)
+    joined = " ".join(flat)
+    slashes, doubles = joined.count("/"), joined.count("//")
+    layouts = {  # (slashes, doubles) -> (slashes per corner, which of v/t/n the fields are)
+        (0, 0): (0, (0,)),
+        (s, 0): (1, (0, 1)),
+        (2 * s, s): (2, (0, 2)),
+        (2 * s, 0): (2, (0, 1, 2)),
+    }
+    layout = layouts.get((slashes, doubles))
+    if layout is None:
+        return None
+    per_corner, fields = layout
+    width = len(fields)
+    if slashes:  # every corner must hold exactly its share of the slashes
+        raw = np.frombuffer(joined.encode("ascii", "replace"), dtype=np.uint8)
+        corner = np.cumsum(raw == 32)[raw == 47]  # corner index of every '/'
+        if not (np.bincount(corner, minlength=s) == per_corner).all():
+            return None
+    try:
+        values = np.array(joined.replace("/", " ").split(), dtype=np.int64)
+    except (ValueError, OverflowError):
+        return None
+    if values.size != width * s:
+        return None
+    refs = np.zeros((s, 3), dtype=np.int64)
+    refs[:, list(fields)] = values.reshape(s, width)
+    return refs
+
+
+def _mixed_refs(tokens: list[list[str]], faces: _Block, name: str) -> np.ndarray:
+    """Slow path, corner by corner, which also finds the line of any malformed corner."""
+    out = []
+    for line, corners in zip(faces.lines, tokens):
+        for tok in corners:
+            fields = tok.split("/")
+            if len(fields) > 3 or fields[0] == "":
+                raise FormatError(f"bad face vertex '{tok[:40]}' (expected v, v/t, v//n or v/t/n)",
+                                  SourcePos(name, line))
+            try:
+                ref = [int(f) if f else 0 for f in fields] + [0] * (3 - len(fields))
+            except ValueError:
+                raise FormatError(f"bad face vertex '{tok[:40]}' (indices must be integers)",
+                                  SourcePos(name, line)) from None
+            out.append(ref)
+    return np.array(out, dtype=np.int64).reshape(-1, 3)
+
+
+def _resolve(refs, counts, faces: _Block, blocks, arrays, name: str) -> np.ndarray:
+    """0-based indices (-1 = absent); negative references count back from the face's line."""
+    face_lines = np.asarray(faces.lines)
+    corner_lines = np.repeat(face_lines, counts)
+    out = np.full(refs.shape, -1, dtype=np.int64)
+    for k, kw in enumerate(("v", "vt", "vn")):
+        r = refs[:, k]
+        total = len(arrays[kw])
+        block = blocks.get(kw)
+        defined_lines = np.asarray(block.lines if block else [], dtype=np.int64)
+        before = np.searchsorted(defined_lines, corner_lines)  # how many were defined so far
+        idx = np.where(r > 0, r - 1, before + r)
+        present = r != 0
+        bad = present & ((idx < 0) | (idx >= total))
+        if k == 0:
+            bad |= ~present
+        if bad.any():
+            i = int(np.argmax(bad))
+            what = {"v": "vertex", "vt": "texture coordinate", "vn": "normal"}[kw]
+            raise FormatError(f"face refers to {what} {r[i]} but {total} are defined",
+                              SourcePos(name, int(corner_lines[i])))
+        out[:, k] = np.where(present, idx, -1)
+    return out
+
+
+# --------------------------------------------------------------------------- assembly
+
+
+def _assemble(corners: np.ndarray, counts: np.ndarray, arrays) -> MeshData:
+    # One vertex per distinct (v, vt, vn) triple: encode the triple as one int64 key.
+    sizes = [len(arrays[kw]) + 1 for kw in ("v", "vt", "vn")]
+    shifted = corners + 1
+    if sizes[0] * sizes[1] * sizes[2] < 2**62:
+        keys = (shifted[:, 0] * sizes[1] + shifted[:, 1]) * sizes[2] + shifted[:, 2]
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    else:
+        _, first, inverse = np.unique(shifted, axis=0, return_index=True, return_inverse=True)
+    triples = corners[first]
+    triangles = _fan(inverse.reshape(-1), counts)
+
+    positions = arrays["v"][triples[:, 0]]
+    t, n = triples[:, 1], triples[:, 2]
+    texcoords = None
+    if (t >= 0).any():
+        texcoords = np.where((t >= 0)[:, None], arrays["vt"][np.maximum(t, 0)], 0.0)
+    normals = None
+    if (n >= 0).any():
+        given, ok = normalize(arrays["vn"][np.maximum(n, 0)])
+        ok &= n >= 0
+        if not ok.all():  # missing or zero-length normals: smooth normals by position index
+            smooth = vertex_normals(arrays["v"], triples[:, 0][triangles])
+            given[~ok] = smooth[triples[~ok, 0]]
+        normals = given
+    return MeshData(positions, triangles, normals=normals, texcoords=texcoords)
+
+
+def _fan(corner_vertex: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Triangles (first, i, i+1) of each polygon, as (T, 3) indices into corner_vertex."""
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    per_face = counts - 2
+    face_of = np.repeat(np.arange(len(counts)), per_face)
+    local = np.arange(per_face.sum()) - np.repeat(np.cumsum(per_face) - per_face, per_face) + 1
+    first = starts[face_of]
+    tri = np.stack([first, first + local, first + local + 1], axis=1)
+    return corner_vertex[tri]

@@ -1,0 +1,151 @@
+"""``patch FILE.patch TESSELLATION``: bicubic Bezier patches (the teapot) tessellated T x T.
+
+Position (Bernstein form): P(u, v) = sum_a sum_b B_a(u) B_b(v) C[a, b], where C[a, b] is control
+point ``idx[4a + b]`` -- v walks along each group of four indices, u across the groups, as in the
+original.  Each patch is its own (T+1)^2 grid with texcoord (u, v); u = i/T (rows), v = j/T.
+
+Normal: the unit N = P_v x P_u (the original's orientation; the triangles wind to match).
+
+Where that cross product vanishes -- an edge collapsed to a point (the teapot's lid and bottom
+centres) or a corner with parallel derivatives -- the normal is the limit of N approaching from
+inside the patch.  Along the ray (u, v) + s(du, dv) towards the patch centre, with A = P_u,
+B = P_v and primes meaning d/ds (A' = du P_uu + dv P_uv, B' = du P_uv + dv P_vv, ...),
+
+    N(s) = B x A  +  s (B' x A + B x A')  +  s^2 (B' x A' + (B'' x A + B x A'') / 2)  +  O(s^3)
+
+so for s -> 0+ the direction of N is that of the first non-vanishing coefficient.  It is exact
+(no small-offset evaluation) and needs derivatives up to third order, computed only at the few
+degenerate samples.  A patch collapsed so far that all three terms vanish (a point or a line) gets
+the mean normal of its regular samples, or +Y if it has none.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.errors import FormatError, SourcePos
+from engine.core.mesh import MeshData
+from engine.io.patch_file import read_patch
+from generator.params import Int, Path
+from generator.registry import primitive
+from generator.surface import grid_triangles
+
+# Power basis -> Bernstein: B(t) = [t^3, t^2, t, 1] @ BEZIER
+BEZIER = np.array([[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 3, 0, 0], [1, 0, 0, 0]], dtype=np.float64)
+
+#: A normal coefficient counts as zero below this fraction of the patch size squared.
+DEGENERATE = 1e-10
+
+
+def bernstein(t: np.ndarray, order: int = 0) -> np.ndarray:
+    """The ``order``-th derivative (0..3) of the four cubic Bernstein polynomials: (n, 4)."""
+    t = np.asarray(t, dtype=np.float64)
+    one, zero = np.ones_like(t), np.zeros_like(t)
+    powers = (  # derivatives of the power basis [t^3, t^2, t, 1]
+        (t**3, t**2, t, one),
+        (3 * t**2, 2 * t, one, zero),
+        (6 * t, 2 * one, zero, zero),
+        (6 * one, zero, zero, zero),
+    )[order]
+    return np.stack(powers, axis=1) @ BEZIER
+
+
+def _derivative(control: np.ndarray, bu: np.ndarray, bv: np.ndarray) -> np.ndarray:
+    """sum_ab bu[i, a] bv[j, b] C[p, a, b] for every patch p and sample (i, j): (P, nu, nv, 3)."""
+    return np.einsum("jb,pibc->pijc", bv, np.einsum("ia,pabc->pibc", bu, control))
+
+
+def _estimate(patch_file: str, tessellation: int):
+    """Vertex and triangle counts from the patch count on the file's first line (no parsing)."""
+    try:
+        with open(patch_file, "rb") as handle:
+            patches = int(handle.readline().strip() or 0)
+    except (OSError, ValueError):
+        return 0, 0  # the real read reports the problem with file:line
+    return patches * (tessellation + 1) ** 2, patches * 2 * tessellation**2
+
+
+def _unit(vectors: np.ndarray, size: np.ndarray):
+    """Unit vectors where |v| > DEGENERATE * size^2 (size: the patch extent), and that mask."""
+    length2 = np.einsum("ij,ij->i", vectors, vectors)
+    ok = length2 > (DEGENERATE * size**2) ** 2
+    unit = np.zeros_like(vectors)
+    unit[ok] = vectors[ok] / np.sqrt(length2[ok])[:, None]
+    return unit, ok
+
+
+def _limit_normals(control, u, v, size):
+    """Limit normals at degenerate samples; one row per sample, ``control`` (n, 4, 4, 3) its
+    patch.  Returns (normals (n, 3), found (n,) bool)."""
+    d = np.stack([0.5 - u, 0.5 - v], axis=1)
+    d[~d.any(axis=1)] = (1.0, 0.0)
+    du, dv = d[:, 0:1], d[:, 1:2]
+
+    def partial(ku, kv):  # d^(ku+kv) P / du^ku dv^kv at each sample, on its own patch
+        return np.einsum("na,nb,nabc->nc", bernstein(u, ku), bernstein(v, kv), control)
+
+    pu, pv = partial(1, 0), partial(0, 1)
+    puu, puv, pvv = partial(2, 0), partial(1, 1), partial(0, 2)
+    a1, b1 = du * puu + dv * puv, du * puv + dv * pvv
+    a2 = du * du * partial(3, 0) + 2 * du * dv * partial(2, 1) + dv * dv * partial(1, 2)
+    b2 = du * du * partial(2, 1) + 2 * du * dv * partial(1, 2) + dv * dv * partial(0, 3)
+    terms = (
+        np.cross(pv, pu),
+        np.cross(b1, pu) + np.cross(pv, a1),
+        np.cross(b1, a1) + 0.5 * (np.cross(b2, pu) + np.cross(pv, a2)),
+    )
+    out = np.zeros_like(pu)
+    found = np.zeros(len(u), dtype=bool)
+    for term in terms:  # the first coefficient that does not vanish gives the direction
+        unit, ok = _unit(term, size)
+        take = ok & ~found
+        out[take] = unit[take]
+        found |= take
+    return out, found
+
+
+@primitive(
+    "patch", "bicubic Bezier patches from a .patch file (e.g. the Utah teapot)",
+    Path("patch-file", "the .patch file: patch count, 16 indices per patch, points"),
+    Int("tessellation", "divisions along u and v of every patch"),
+    estimate=_estimate,
+)
+def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
+    patches = read_patch(patch_file)
+    if patches.count == 0:
+        raise FormatError("the file defines no patches", SourcePos(patch_file, 1))
+    control = patches.control
+    n = tessellation
+    t = np.arange(n + 1) / n
+    b0, b1 = bernstein(t, 0), bernstein(t, 1)
+    pos = _derivative(control, b0, b0)
+    pu = _derivative(control, b1, b0)
+    pv = _derivative(control, b0, b1)
+
+    per_patch = (n + 1) ** 2
+    size = np.ptp(control.reshape(len(control), -1, 3), axis=1).max(axis=1)  # patch extents
+    sample_size = np.repeat(size, per_patch)
+    normals, regular = _unit(np.cross(pv, pu).reshape(-1, 3), sample_size)
+
+    have = regular.copy()
+    bad = np.flatnonzero(~regular)
+    if bad.size:
+        patch, rest = np.divmod(bad, per_patch)
+        i, j = np.divmod(rest, n + 1)
+        limit, found = _limit_normals(control[patch], t[i], t[j], sample_size[bad])
+        normals[bad[found]] = limit[found]
+        have[bad[found]] = True
+    for k in np.unique(np.flatnonzero(~have) // per_patch):  # collapsed to a point or a line
+        rows = slice(k * per_patch, (k + 1) * per_patch)
+        mean, usable = _unit(normals[rows][have[rows]].sum(axis=0, keepdims=True), np.ones(1))
+        normals[rows][~have[rows]] = mean[0] if usable[0] else (0.0, 1.0, 0.0)
+
+    i, j = (x.ravel() for x in np.meshgrid(t, t, indexing="ij"))
+    tris = grid_triangles(n, n, flip=True)  # d/du x d/dv is -N: flip to face N = P_v x P_u
+    indices = (tris[None] + per_patch * np.arange(len(control))[:, None, None]).reshape(-1, 3)
+    return MeshData(
+        pos.reshape(-1, 3),
+        indices,
+        normals,
+        np.tile(np.stack([i, j], 1), (len(control), 1)),
+    )

@@ -1,0 +1,92 @@
+"""``gear MAJOR MINOR TOOTH_HEIGHT HEIGHT TEETH STACKS``: a spur gear from y = 0 to HEIGHT.
+
+The outer profile has 4 vertices per tooth at angles a_j = j*2pi/(4*teeth), (x, z) = (cos, sin):
+radius MAJOR + TOOTH_HEIGHT for j % 4 in {0, 1} (the tooth top), MAJOR otherwise, so the flanks
+are slanted -- the original generator's profile, which the original left without normals or
+texcoords.
+
+Here the outer wall is a prism: every profile segment is a flat facet with its own normal (its
+vertices are duplicated per facet so edges stay sharp).  The bore (radius MINOR) is a smooth
+cylinder whose normals point at the axis; the top and bottom annuli face +Y and -Y.  Texcoords:
+walls s = j/slices, t = y/HEIGHT; annuli a planar map of the disc of radius MAJOR + TOOTH_HEIGHT.
+"""
+
+import numpy as np
+
+from engine.core.errors import UsageError
+from engine.core.mesh import MeshData
+from generator.params import Float, Int
+from generator.registry import primitive
+from generator.surface import grid_triangles, snap_zero
+
+
+def _check(major, minor, tooth_height, height, teeth, stacks):
+    if minor >= major:
+        raise UsageError(f"gear: minor radius ({minor:g}) must be smaller than the major "
+                         f"radius ({major:g})")
+
+
+def _estimate(major, minor, tooth_height, height, teeth, stacks):
+    slices = 4 * teeth
+    vertices = 2 * slices * (stacks + 1) + (stacks + 1) * (slices + 1) + 4 * (slices + 1)
+    return vertices, 4 * slices * stacks + 4 * slices
+
+
+def _profile(major, tooth_height, slices):
+    j = np.arange(slices + 1)
+    a = j * 2 * np.pi / slices
+    r = np.where(j % 4 < 2, major + tooth_height, major)
+    return np.stack([r * snap_zero(np.cos(a)), r * snap_zero(np.sin(a))], 1), j / slices
+
+
+def _outer_wall(xz, s, height, stacks):
+    """One flat 2-column strip per profile segment."""
+    slices = len(xz) - 1
+    y = np.arange(stacks + 1) * height / stacks
+    parts = []
+    for k in range(slices):  # per facet: 2 columns x (stacks + 1) rows
+        ends = xz[k:k + 2]
+        d = ends[1] - ends[0]
+        normal = np.array([d[1], 0.0, -d[0]]) / np.hypot(*d)  # outward, right of the direction
+        pos = np.stack([np.repeat(ends[:, 0][None], stacks + 1, 0).ravel(),
+                        np.repeat(y, 2), np.repeat(ends[:, 1][None], stacks + 1, 0).ravel()], 1)
+        uv = np.stack([np.tile(s[k:k + 2], stacks + 1), np.repeat(y / height, 2)], 1)
+        parts.append(MeshData(pos, grid_triangles(stacks, 1), np.tile(normal, (len(pos), 1)), uv))
+    return MeshData.concatenate(parts)
+
+
+@primitive(
+    "gear", "spur gear with slanted teeth and a bore, standing from y = 0 to y = height",
+    Float("major", "root radius of the teeth"),
+    Float("minor", "radius of the bore"),
+    Float("tooth-height", "how far the teeth stand out beyond the major radius"),
+    Float("height", "thickness along Y"),
+    Int("teeth", "number of teeth"),
+    Int("stacks", "divisions along the height"),
+    estimate=_estimate, check=_check,
+)
+def gear(major, minor, tooth_height, height, teeth, stacks) -> MeshData:
+    slices = 4 * teeth
+    xz, s = _profile(major, tooth_height, slices)
+    outer = _outer_wall(xz, s, height, stacks)
+
+    i, j = (x.ravel() for x in np.meshgrid(np.arange(stacks + 1), np.arange(slices + 1),
+                                           indexing="ij"))
+    a = j * 2 * np.pi / slices
+    c, sn = snap_zero(np.cos(a)), snap_zero(np.sin(a))
+    bore = MeshData(np.stack([minor * c, i * height / stacks, minor * sn], 1),
+                    grid_triangles(stacks, slices, flip=True),  # faces the axis
+                    np.stack([-c, np.zeros_like(c), -sn], 1),
+                    np.stack([s[j], i / stacks], 1))
+
+    outer_r = major + tooth_height
+    inner_xz = minor * np.stack([c[: slices + 1], sn[: slices + 1]], 1)
+    caps = []
+    for y, up in ((0.0, False), (height, True)):
+        ring_xz = np.concatenate([inner_xz, xz])  # row 0: bore edge, row 1: tooth profile
+        pos = np.stack([ring_xz[:, 0], np.full(len(ring_xz), y), ring_xz[:, 1]], 1)
+        uv = 0.5 + ring_xz / (2 * outer_r)
+        # d/drow (outwards) x d/dcol (round towards +Z) points down: flip for the top.
+        tris = grid_triangles(1, slices, flip=up)
+        caps.append(MeshData(pos, tris, np.tile([0.0, 1.0 if up else -1.0, 0.0], (len(pos), 1)), uv))
+    return MeshData.concatenate([outer, bore, *caps])

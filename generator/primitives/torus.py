@@ -1,0 +1,35 @@
+"""``torus MAJOR_RADIUS MINOR_RADIUS SLICES SIDES``: a ring lying in the XZ plane.
+
+Slice i (theta = i*2pi/slices) goes around the main ring, side j (phi = j*2pi/sides) around the
+tube: normal n = (cos theta cos phi, sin phi, sin theta cos phi), position
+R (cos theta, 0, sin theta) + r n.  Texcoord (i/slices, j/sides).
+"""
+
+import numpy as np
+
+from engine.core.mesh import MeshData
+from generator.params import Float, Int
+from generator.registry import primitive
+from generator.surface import grid_triangles, snap_zero
+
+
+@primitive(
+    "torus", "torus around the Y axis, lying in the XZ plane",
+    Float("major-radius", "distance from the centre to the middle of the tube"),
+    Float("minor-radius", "radius of the tube"),
+    Int("slices", "divisions around the main ring", minimum=3),
+    Int("sides", "divisions around the tube", minimum=3),
+    estimate=lambda major_radius, minor_radius, slices, sides: ((slices + 1) * (sides + 1),
+                                                                2 * slices * sides),
+)
+def torus(major_radius: float, minor_radius: float, slices: int, sides: int) -> MeshData:
+    i, j = (x.ravel() for x in np.meshgrid(np.arange(slices + 1), np.arange(sides + 1),
+                                           indexing="ij"))
+    theta, phi = i * 2 * np.pi / slices, j * 2 * np.pi / sides
+    ct, st = snap_zero(np.cos(theta)), snap_zero(np.sin(theta))
+    cp, sp = snap_zero(np.cos(phi)), snap_zero(np.sin(phi))
+    normals = np.stack([ct * cp, sp, st * cp], 1)
+    positions = major_radius * np.stack([ct, np.zeros_like(ct), st], 1) + minor_radius * normals
+    texcoords = np.stack([i / slices, j / sides], 1)
+    # d/dtheta x d/dphi points into the tube, so flip.
+    return MeshData(positions, grid_triangles(slices, sides, flip=True), normals, texcoords)

@@ -1,0 +1,137 @@
+"""The one registry of primitives: built-ins plus those that packages add through entry points.
+
+A primitive is a generating function plus its declared parameters (see :mod:`generator.params`),
+made with the :func:`primitive` decorator.  Third-party packages publish primitives in the entry
+point group ``cgengine.primitives``; each entry point names a :class:`Primitive` object::
+
+    [project.entry-points."cgengine.primitives"]
+    star = "my_package.star:star"
+
+The in-repository ``plugins`` package is registered the same way and no other (docs/PLUGINS.md).
+"""
+
+from __future__ import annotations
+
+import difflib
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from importlib import metadata
+
+from engine.core.errors import PluginError, RegistryError
+from engine.core.mesh import MeshData
+from generator.params import Param
+
+ENTRY_POINT_GROUP = "cgengine.primitives"
+
+log = logging.getLogger("generator")
+
+
+@dataclass(frozen=True, slots=True)
+class Primitive:
+    """A named generator of :class:`MeshData`.
+
+    generate:
+        called with one keyword argument per parameter, returns the mesh.
+    estimate:
+        called with the same arguments, returns ``(vertices, triangles)`` cheaply, so that a
+        tessellation beyond the memory budget is refused before any work.
+    check:
+        optional; called with the same arguments, raises UsageError for combinations the
+        individual constraints cannot express (e.g. an inner radius above the outer one).
+    """
+
+    name: str
+    summary: str
+    params: tuple[Param, ...]
+    generate: Callable[..., MeshData]
+    estimate: Callable[..., tuple[int, int]]
+    check: Callable[..., None] | None = None
+    source: str = "built-in"
+
+    @property
+    def usage(self) -> str:
+        return " ".join([self.name, *(p.metavar for p in self.params), "OUTPUT"])
+
+    def __call__(self, **kwargs) -> MeshData:
+        if self.check is not None:
+            self.check(**kwargs)
+        return self.generate(**kwargs)
+
+
+def primitive(name: str, summary: str, *params: Param, estimate, check=None):
+    """Decorator turning a generating function into a :class:`Primitive` (not yet registered)."""
+
+    def wrap(function) -> Primitive:
+        return Primitive(name, summary, tuple(params), function, estimate, check)
+
+    return wrap
+
+
+@dataclass
+class Registry:
+    """Name -> Primitive.  Duplicates are refused with a PluginError naming both sources."""
+
+    entries: dict[str, Primitive] = field(default_factory=dict)
+
+    def register(self, prim: Primitive) -> None:
+        if not isinstance(prim, Primitive):
+            raise PluginError(f"{prim!r} is not a generator.registry.Primitive")
+        if prim.name in self.entries:
+            other = self.entries[prim.name]
+            raise PluginError(f"duplicate primitive '{prim.name}' from {prim.source} "
+                              f"(already registered by {other.source})")
+        self.entries[prim.name] = prim
+
+    def get(self, name: str) -> Primitive:
+        """The primitive called ``name``.  Raises RegistryError with the closest names."""
+        try:
+            return self.entries[name]
+        except KeyError:
+            pass
+        close = difflib.get_close_matches(name, self.entries, n=1, cutoff=0.5)
+        lowered = {n.lower(): n for n in self.entries}
+        hint = lowered.get(name.lower()) or (close[0] if close else None)
+        message = f"unknown primitive '{name}'"
+        if hint:
+            message += f"; did you mean '{hint}'?"
+        message += f" (available: {', '.join(sorted(self.entries))})"
+        raise RegistryError(message)
+
+    def __iter__(self):
+        return iter(self.entries.values())
+
+    def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> None:
+        """Add every primitive published in ``group``.
+
+        A plugin that fails to import, is not a Primitive or clashes with a registered name is
+        skipped with one warning: a broken third-party package must not break the generator.
+        """
+        for ep in sorted(metadata.entry_points(group=group), key=lambda e: e.name):
+            source = f"plugin {ep.value}"
+            try:
+                prim = ep.load()
+                if isinstance(prim, Primitive):
+                    prim = _with_source(prim, source)
+                self.register(prim)
+            except PluginError as exc:
+                log.warning("skipped primitive plugin '%s': %s", ep.name, exc)
+            except Exception as exc:  # noqa: BLE001 - any failure inside foreign code
+                log.warning("skipped primitive plugin '%s' (%s): %s: %s",
+                            ep.name, ep.value, type(exc).__name__, exc)
+
+
+def _with_source(prim: Primitive, source: str) -> Primitive:
+    return Primitive(prim.name, prim.summary, prim.params, prim.generate, prim.estimate,
+                     prim.check, source)
+
+
+def default_registry() -> Registry:
+    """A fresh registry with the built-in primitives and every installed plugin."""
+    from generator.primitives import BUILTINS
+
+    registry = Registry()
+    for prim in BUILTINS:
+        registry.register(prim)
+    registry.load_entry_points()
+    return registry

@@ -1,0 +1,58 @@
+"""Building blocks shared by the primitives: grid indexing, parametric surfaces, two-sided layers.
+
+Conventions (every primitive follows them): right-handed, +Y up; a triangle is counter-clockwise
+seen from the side its normals point to.  A grid has ``rows + 1`` by ``cols + 1`` vertices, vertex
+``(r, c)`` at index ``r * (cols + 1) + c``, with the seam column duplicated so texture coordinates
+can run from 0 to 1.
+
+    positions : (N, 3) float64; partial derivatives du, dv : (N, 3) float64
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.mesh import MeshData
+from engine.core.normals import normalize
+
+
+def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0) -> np.ndarray:
+    """Two triangles per cell of a (rows+1) x (cols+1) vertex grid.
+
+    Unflipped, the triangles face the side ``d/dr x d/dc`` points to (r = row, c = column).
+
+    Returns:
+        (2 * rows * cols, 3) int64
+    """
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    a = (r * (cols + 1) + c).ravel() + offset
+    b, d = a + cols + 1, a + 1          # next row, next column
+    e = b + 1                           # next row and column
+    tris = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, d], 1)])
+    return tris[:, ::-1].copy() if flip else tris
+
+
+def fan_triangles(centre: int, ring_start: int, count: int, flip: bool = False) -> np.ndarray:
+    """Triangles (centre, ring[j], ring[j+1]) for j < count; flipped: (centre, ring[j+1], ring[j])."""
+    j = np.arange(count) + ring_start
+    tris = np.stack([np.full(count, centre), j, j + 1], axis=1)
+    return tris[:, [0, 2, 1]] if flip else tris
+
+
+def surface_normals(du: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit ``du x dv`` and a mask of where it is defined (both partials non-parallel)."""
+    scale = float(max(np.abs(du).max(initial=0.0), np.abs(dv).max(initial=0.0), 1e-300))
+    return normalize(np.cross(du, dv), scale=scale**2)
+
+
+def two_sided(mesh: MeshData) -> MeshData:
+    """The mesh plus a copy with reversed normals and winding, so both sides draw and light
+    correctly with back-face culling on (open or one-sided surfaces: Möbius, Klein, ring)."""
+    back = MeshData(mesh.positions, mesh.indices[:, ::-1],
+                    normals=-mesh.normals, texcoords=mesh.texcoords)
+    return MeshData.concatenate([mesh, back])
+
+
+def snap_zero(values: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """``values`` with entries within 1e-12 * scale of zero set to exactly 0 (and no -0)."""
+    return np.where(np.abs(values) <= 1e-12 * scale, 0.0, values) + 0.0
