@@ -16,26 +16,30 @@ from engine.core.mesh import MeshData
 from engine.core.normals import normalize
 
 
-def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0) -> np.ndarray:
+def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0,
+                   wrap: bool = False) -> np.ndarray:
     """Two triangles per cell of a (rows+1) x (cols+1) vertex grid.
 
     Unflipped, the triangles face the side ``d/dr x d/dc`` points to (r = row, c = column).
+    With ``wrap`` a row has only ``cols`` vertices and the last column joins the first (a closed
+    ring whose seam needs no duplicate, e.g. when texcoords do not jump there).
 
     Returns:
         (2 * rows * cols, 3) int64
     """
+    width = cols if wrap else cols + 1
     r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
-    a = (r * (cols + 1) + c).ravel() + offset
-    b, d = a + cols + 1, a + 1          # next row, next column
-    e = b + 1                           # next row and column
+    a = (r * width + c).ravel() + offset
+    d = (r * width + (c + 1) % width).ravel() + offset  # next column
+    b, e = a + width, d + width                          # next row
     tris = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, d], 1)])
     return tris[:, ::-1].copy() if flip else tris
 
 
 def fan_triangles(centre: int, ring_start: int, count: int, flip: bool = False) -> np.ndarray:
-    """Triangles (centre, ring[j], ring[j+1]) for j < count; flipped: (centre, ring[j+1], ring[j])."""
-    j = np.arange(count) + ring_start
-    tris = np.stack([np.full(count, centre), j, j + 1], axis=1)
+    """Triangles (centre, ring[j], ring[j+1 mod count]) closing a disc; flipped: the reverse."""
+    j = np.arange(count)
+    tris = np.stack([np.full(count, centre), ring_start + j, ring_start + (j + 1) % count], axis=1)
     return tris[:, [0, 2, 1]] if flip else tris
 
 

@@ -15,12 +15,12 @@ from generator.surface import fan_triangles, grid_triangles, snap_zero
 
 
 def _disc(radius, slices, y, normal_y, flip):
-    """Centre + ring of slices+1 vertices (seam duplicated), texcoords as a disc in [0, 1]^2."""
-    a = np.arange(slices + 1) * 2 * np.pi / slices
+    """Centre + ring of ``slices`` vertices, texcoords as a disc in [0, 1]^2 (no seam)."""
+    a = np.arange(slices) * 2 * np.pi / slices
     c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
     positions = np.concatenate([[[0.0, y, 0.0]], np.stack([radius * c, np.full_like(c, y), radius * s], 1)])
     texcoords = np.concatenate([[[0.5, 0.5]], np.stack([0.5 + 0.5 * c, 0.5 + 0.5 * s], 1)])
-    normals = np.tile([0.0, normal_y, 0.0], (slices + 2, 1))
+    normals = np.tile([0.0, normal_y, 0.0], (slices + 1, 1))
     return MeshData(positions, fan_triangles(0, 1, slices, flip), normals, texcoords)
 
 
@@ -31,7 +31,7 @@ def _disc(radius, slices, y, normal_y, flip):
     Int("slices", "divisions around the Y axis", minimum=3),
     Int("stacks", "divisions from base to apex"),
     estimate=lambda radius, height, slices, stacks: (
-        slices + 2 + stacks * (slices + 1) + slices, slices + slices * (2 * stacks - 1)),
+        slices + 1 + stacks * (slices + 1) + slices, slices + slices * (2 * stacks - 1)),
 )
 def cone(radius: float, height: float, slices: int, stacks: int) -> MeshData:
     # Base seen from below: (centre, ring[j], ring[j+1]) is counter-clockwise there.

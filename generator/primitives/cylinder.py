@@ -16,12 +16,13 @@ from generator.surface import fan_triangles, grid_triangles, snap_zero
 
 
 def _cap(radius, slices, y, up, centre_uv, uv_radius):
-    a = np.arange(slices + 1) * 2 * np.pi / slices
+    """Centre + ring of ``slices`` vertices (a disc has no texture seam)."""
+    a = np.arange(slices) * 2 * np.pi / slices
     c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
     positions = np.concatenate([[[0.0, y, 0.0]], np.stack([radius * c, np.full_like(c, y), radius * s], 1)])
     texcoords = np.concatenate([[centre_uv], np.stack([centre_uv[0] + uv_radius * c,
                                                        centre_uv[1] + uv_radius * s], 1)])
-    normals = np.tile([0.0, 1.0 if up else -1.0, 0.0], (slices + 2, 1))
+    normals = np.tile([0.0, 1.0 if up else -1.0, 0.0], (slices + 1, 1))
     # (centre, ring[j], ring[j+1]) is counter-clockwise seen from below; flip for the top.
     return MeshData(positions, fan_triangles(0, 1, slices, flip=up), normals, texcoords)
 
@@ -34,7 +35,7 @@ def _cap(radius, slices, y, up, centre_uv, uv_radius):
     Int("stacks", "divisions along the height"),
     Flag("multi-textured", "use the barrel layout (side band plus two cap discs in one image)"),
     estimate=lambda radius, height, slices, stacks, multi_textured: (
-        2 * (slices + 2) + (stacks + 1) * (slices + 1), 2 * slices + 2 * slices * stacks),
+        2 * (slices + 1) + (stacks + 1) * (slices + 1), 2 * slices + 2 * slices * stacks),
 )
 def cylinder(radius: float, height: float, slices: int, stacks: int,
              multi_textured: bool = False) -> MeshData:

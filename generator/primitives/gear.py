@@ -28,7 +28,7 @@ def _check(major, minor, tooth_height, height, teeth, stacks):
 
 def _estimate(major, minor, tooth_height, height, teeth, stacks):
     slices = 4 * teeth
-    vertices = 2 * slices * (stacks + 1) + (stacks + 1) * (slices + 1) + 4 * (slices + 1)
+    vertices = 2 * slices * (stacks + 1) + (stacks + 1) * (slices + 1) + 4 * slices
     return vertices, 4 * slices * stacks + 4 * slices
 
 
@@ -80,13 +80,13 @@ def gear(major, minor, tooth_height, height, teeth, stacks) -> MeshData:
                     np.stack([s[j], i / stacks], 1))
 
     outer_r = major + tooth_height
-    inner_xz = minor * np.stack([c[: slices + 1], sn[: slices + 1]], 1)
+    inner_xz = minor * np.stack([c[:slices], sn[:slices]], 1)
     caps = []
     for y, up in ((0.0, False), (height, True)):
-        ring_xz = np.concatenate([inner_xz, xz])  # row 0: bore edge, row 1: tooth profile
+        ring_xz = np.concatenate([inner_xz, xz[:slices]])  # row 0: bore edge, row 1: teeth
         pos = np.stack([ring_xz[:, 0], np.full(len(ring_xz), y), ring_xz[:, 1]], 1)
         uv = 0.5 + ring_xz / (2 * outer_r)
         # d/drow (outwards) x d/dcol (round towards +Z) points down: flip for the top.
-        tris = grid_triangles(1, slices, flip=up)
+        tris = grid_triangles(1, slices, flip=up, wrap=True)
         caps.append(MeshData(pos, tris, np.tile([0.0, 1.0 if up else -1.0, 0.0], (len(pos), 1)), uv))
     return MeshData.concatenate([outer, bore, *caps])

@@ -1,0 +1,22 @@
+"""Shared fixtures.  Tests that need the reference material in ../shared skip without it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+
+@pytest.fixture
+def shared() -> Path:
+    """The ../shared reference folder; the test is skipped when it is absent (a user's clone)."""
+    if not (SHARED / "seed").is_dir():
+        pytest.skip(f"reference material not found at {SHARED}")
+    return SHARED
+
+
+@pytest.fixture
+def teapot(shared) -> Path:
+    return shared / "seed-tests" / "models" / "teapot.patch"
