@@ -1,0 +1,137 @@
+"""The generator command line: the original's argument orders, help, and bad input."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from engine.io import read_obj
+from generator.cli import main
+
+COMMANDS = {
+    "plane": ["2", "3"],
+    "box": ["2", "3"],
+    "sphere": ["1", "10", "10"],
+    "cone": ["1", "2", "4", "3"],
+    "cylinder": ["1", "2", "8", "2"],
+    "torus": ["1", "0.3", "8", "6"],
+    "mobiusStrip": ["3", "1", "1", "16", "4"],
+    "kleinBottle": ["1", "8", "8"],
+    "gear": ["2.5", "1", "1", "1", "10", "2"],
+    "ring": ["1", "2", "16"],
+}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_every_primitive_writes_a_readable_model(tmp_path, capsys, name):
+    out = tmp_path / f"{name}.3d"
+    code, stdout, err = run(capsys, name, *COMMANDS[name], str(out))
+    assert code == 0, err
+    assert stdout.startswith(f"wrote {out}")
+    assert out.read_text().split("\n", 1)[0] == f"# {name} {' '.join(COMMANDS[name])}"
+    mesh = read_obj(out)
+    assert mesh.triangle_count > 0 and mesh.normals is not None and mesh.texcoords is not None
+
+
+def test_multi_textured_word_and_patch(tmp_path, capsys, teapot):
+    assert run(capsys, "box", "1", "2", "multi-textured", str(tmp_path / "b.3d"))[0] == 0
+    assert run(capsys, "cylinder", "1", "2", "8", "2", "multi-textured", str(tmp_path / "c.3d"))[0] == 0
+    code, _, err = run(capsys, "patch", str(teapot), "4", str(tmp_path / "t.3d"))
+    assert code == 0, err
+    assert read_obj(tmp_path / "t.3d").triangle_count == 32 * 2 * 16
+
+
+def test_list_and_help(capsys):
+    code, out, _ = run(capsys, "list")
+    assert code == 0
+    for name in [*COMMANDS, "patch"]:
+        assert f"\n{name}\n" in f"\n{out}" and f"generator {name} " in out
+    assert "[plugin plugins.ring:ring]" in out  # the in-repo plugin comes through entry points
+    code, out, _ = run(capsys, "--help")
+    assert code == 0 and "generator gear MAJOR MINOR TOOTH-HEIGHT HEIGHT TEETH STACKS OUTPUT" in out
+    code, out, _ = run(capsys, "sphere", "--help")
+    assert code == 0 and "usage: generator sphere RADIUS SLICES STACKS OUTPUT" in out
+    assert "stacks: " not in out and "(int >= 2)" in out
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        ([], "usage: generator"),
+        (["sphere", "1", "10", "out.3d"], "sphere takes 3 arguments before the output file"),
+        (["sphere", "1", "ten", "10", "out.3d"], "slices must be an integer, got 'ten'"),
+        (["sphere", "1", "10.5", "10", "out.3d"], "slices must be an integer"),
+        (["sphere", "nan", "10", "10", "out.3d"], "radius must be a finite number"),
+        (["sphere", "inf", "10", "10", "out.3d"], "radius must be a finite number"),
+        (["sphere", "-1", "10", "10", "out.3d"], "radius must be > 0, got -1"),
+        (["sphere", "1", "0", "10", "out.3d"], "slices must be >= 3, got 0"),
+        (["plane", "2", "0", "out.3d"], "divisions must be >= 1, got 0"),
+        (["box", "1", "2", "multitextured", "out.3d"], "unknown option 'multitextured'"),
+        (["shpere", "1", "10", "10", "out.3d"], "did you mean 'sphere'?"),
+        (["Sphere", "1", "10", "10", "out.3d"], "did you mean 'sphere'?"),
+        (["gear", "1", "2", "0.5", "1", "8", "1", "out.3d"], "minor radius (2) must be smaller"),
+        (["patch", "missing.patch", "4", "out.3d"], "missing.patch: cannot read patch file"),
+        (["sphere", "1", "10", "10", "/no/such/dir/out.3d"], "folder /no/such/dir does not exist"),
+        (["sphere", "1", "100000", "100000", "out.3d"], "use --force"),
+        (["sphere", "1", "10", "10", "out.3d", "--digits", "0"], "--digits takes an integer"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert message in err
+    if argv:
+        assert err.count("\n") == 1 and err.startswith("generator: ")
+    assert not (tmp_path / "out.3d").exists()
+    assert list(tmp_path.iterdir()) == []  # no temporary file left either
+
+
+def test_malformed_patch_names_file_and_line(tmp_path, capsys):
+    bad = tmp_path / "bad.patch"
+    bad.write_text("1\n0, 1, 2\n")
+    code, _, err = run(capsys, "patch", str(bad), "4", str(tmp_path / "o.3d"))
+    assert code == 2 and f"{bad}:2:" in err and not (tmp_path / "o.3d").exists()
+
+
+def test_budget_message_carries_the_estimate(tmp_path, capsys):
+    code, _, err = run(capsys, "sphere", "1", "100000", "100000", str(tmp_path / "o.3d"))
+    vertices = 99_999 * 100_001 + 2 * 100_000
+    assert code == 2 and f"{vertices:,} vertices" in err and "TiB of memory" in err
+
+
+def test_output_directory_and_existing_file_left_intact_on_error(tmp_path, capsys):
+    target = tmp_path / "keep.3d"
+    target.write_text("old")
+    assert run(capsys, "sphere", "1", "x", "10", str(target))[0] == 2
+    assert target.read_text() == "old"
+    assert run(capsys, "sphere", "1", "10", "10", str(tmp_path))[0] == 2  # a directory
+
+
+def test_console_script_no_traceback_and_kill_leaves_no_partial_file(tmp_path):
+    """As a real process: bad input is one stderr line; a kill mid-write leaves the old file."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    bad = subprocess.run([sys.executable, "-m", "generator.cli", "torus", "1", "x", "8", "8", "o.3d"],
+                         cwd=tmp_path, capture_output=True, text=True, env=env, timeout=60)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr and bad.stderr.count("\n") == 1
+
+    target = tmp_path / "big.3d"
+    target.write_text("previous content\n")
+    proc = subprocess.Popen([sys.executable, "-m", "generator.cli", "sphere", "1", "1500", "1500",
+                             str(target)], cwd=tmp_path, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(0.8)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert target.read_text() == "previous content\n"
