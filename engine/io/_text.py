@@ -11,6 +11,8 @@ import numpy as np
 from engine.core.tolerances import EPS_SNAP
 
 _POW10 = 10 ** np.arange(19, dtype=np.int64)
+#: Rows formatted per block: about 1 MB of text, small enough to stay in cache.
+ROWS_PER_BLOCK = 16384
 
 
 def digit_matrix(values: np.ndarray) -> np.ndarray:
@@ -34,10 +36,13 @@ def digit_matrix(values: np.ndarray) -> np.ndarray:
     return out
 
 
-def compact(matrix: np.ndarray) -> bytes:
-    """Row-major bytes of a uint8 matrix with every NUL padding byte removed."""
+def compact(matrix: np.ndarray, mask: np.ndarray | None = None) -> bytes:
+    """Row-major bytes of a uint8 matrix with every NUL padding byte removed.
+
+    ``mask`` is an optional bool buffer of ``matrix.size`` elements to reuse."""
     flat = matrix.ravel()
-    return flat[flat != 0].tobytes()
+    keep = np.not_equal(flat, 0, out=None if mask is None else mask[: flat.size])
+    return flat[keep].tobytes()
 
 
 def column(byte: bytes, rows: int) -> np.ndarray:
@@ -45,17 +50,21 @@ def column(byte: bytes, rows: int) -> np.ndarray:
     return np.broadcast_to(np.frombuffer(byte, dtype=np.uint8), (rows, len(byte)))
 
 
-def format_float_rows(prefix: str, values: np.ndarray, digits: int) -> bytes:
-    """Lines ``prefix x y z`` with ``%.{digits}g`` numbers, one per row of ``values``.
+def iter_float_rows(prefix: str, values: np.ndarray, digits: int):
+    """Lines ``prefix x y z`` with ``%.{digits}g`` numbers, one per row, as byte blocks.
 
     Values within ``EPS_SNAP`` (relative to the table's largest magnitude) of zero are written as
     ``0``, and negative zero as ``0``, so exact analytic zeros look exact in the file.
     """
     v = np.asarray(values, dtype=np.float64)
     if v.size == 0:
-        return b""
+        return
     scale = float(np.abs(v).max())
     v = np.where(np.abs(v) <= EPS_SNAP * max(scale, 1.0), 0.0, v) + 0.0
     line = prefix + (f" %.{digits}g" * v.shape[1]) + "\n"
-    # One C-level %-format over the whole block: ~5x faster than np.savetxt's per-row loop.
-    return ((line * len(v)) % tuple(v.ravel().tolist())).encode("ascii")
+    # One C-level %-format per block of rows: ~5x faster than np.savetxt's per-row loop, and
+    # blocks (streamed to the file) keep the memory touched small -- on this project's VMs
+    # first-touching fresh memory costs ~3 ms per MB.
+    for start in range(0, len(v), ROWS_PER_BLOCK):
+        block = v[start:start + ROWS_PER_BLOCK]
+        yield ((line * len(block)) % tuple(block.ravel().tolist())).encode("ascii")

@@ -16,7 +16,6 @@ written atomically (see :mod:`engine.io.atomic`).
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -27,8 +26,12 @@ from engine.io.atomic import atomic_output
 DEFAULT_DIGITS = 6
 
 
-def _face_block(mesh: MeshData) -> bytes:
-    """All ``f`` lines, built as one byte matrix (no per-face Python loop)."""
+def _iter_faces(mesh: MeshData):
+    """All ``f`` lines as byte blocks, each built as one byte matrix (no per-face Python loop).
+
+    Vertex i's token ``i/i/i`` is a row of a NUL-padded digit matrix; a block of faces gathers
+    three token rows per line into a reused buffer, and the padding is squeezed out.
+    """
     n = mesh.vertex_count
     digits = _text.digit_matrix(np.arange(1, n + 1))
     parts = [digits]
@@ -36,40 +39,33 @@ def _face_block(mesh: MeshData) -> bytes:
         parts += [_text.column(b"/", n), digits]
     if mesh.normals is not None:
         parts += [_text.column(b"/" if mesh.texcoords is not None else b"//", n), digits]
-    token = np.hstack(parts)  # (n, W): "i/i/i" for vertex i, NUL-padded
+    token = np.hstack(parts)  # (n, W)
     width = token.shape[1]
-    rows = np.empty((mesh.triangle_count, 2 + 3 * (width + 1)), dtype=np.uint8)
+    block = min(_text.ROWS_PER_BLOCK, mesh.triangle_count)
+    rows = np.empty((block, 2 + 3 * (width + 1)), dtype=np.uint8)
     rows[:, :2] = np.frombuffer(b"f ", np.uint8)
-    for corner in range(3):  # token, then " " (or "\n" after the last corner)
-        start = 2 + corner * (width + 1)
-        np.take(token, mesh.indices[:, corner], axis=0, out=rows[:, start:start + width])
-        rows[:, start + width] = ord("\n") if corner == 2 else ord(" ")
-    return _text.compact(rows)
+    for corner in range(3):  # after each token: " ", or "\n" after the last
+        rows[:, 2 + corner * (width + 1) + width] = ord("\n") if corner == 2 else ord(" ")
+    mask = np.empty(rows.size, dtype=bool)
+    for start in range(0, mesh.triangle_count, block):
+        faces = mesh.indices[start:start + block]
+        view = rows[: len(faces)]
+        for corner in range(3):
+            first = 2 + corner * (width + 1)
+            np.take(token, faces[:, corner], axis=0, out=view[:, first:first + width])
+        yield _text.compact(view, mask)
 
 
 def iter_3d(mesh: MeshData, comment: str = "", digits: int = DEFAULT_DIGITS):
-    """The text of a ``.3d`` file for ``mesh``, as a sequence of byte blocks.
-
-    The face block (numpy, which releases the GIL) is built on a second thread while this one
-    formats the numbers (Python's C-level %-format, which holds it): on two cores the two overlap.
-    """
-    faces = None
-    pool = None
+    """The text of a ``.3d`` file for ``mesh`` as a sequence of byte blocks (to stream)."""
+    yield ("# " + " ".join(comment.split()) + "\n").encode("utf-8", "replace")
+    yield from _text.iter_float_rows("v", mesh.positions, digits)
+    if mesh.texcoords is not None:
+        yield from _text.iter_float_rows("vt", mesh.texcoords, digits)
+    if mesh.normals is not None:
+        yield from _text.iter_float_rows("vn", mesh.normals, digits)
     if mesh.triangle_count:
-        pool = ThreadPoolExecutor(max_workers=1)
-        faces = pool.submit(_face_block, mesh)
-    try:
-        yield ("# " + " ".join(comment.split()) + "\n").encode("utf-8", "replace")
-        yield _text.format_float_rows("v", mesh.positions, digits)
-        if mesh.texcoords is not None:
-            yield _text.format_float_rows("vt", mesh.texcoords, digits)
-        if mesh.normals is not None:
-            yield _text.format_float_rows("vn", mesh.normals, digits)
-        if faces is not None:
-            yield faces.result()
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+        yield from _iter_faces(mesh)
 
 
 def encode_3d(mesh: MeshData, comment: str = "", digits: int = DEFAULT_DIGITS) -> bytes:
