@@ -40,19 +40,21 @@ def _profile(major, tooth_height, slices):
 
 
 def _outer_wall(xz, s, height, stacks):
-    """One flat 2-column strip per profile segment."""
+    """One flat strip (2 columns x stacks+1 rows) per profile segment, all built at once."""
     slices = len(xz) - 1
     y = np.arange(stacks + 1) * height / stacks
-    parts = []
-    for k in range(slices):  # per facet: 2 columns x (stacks + 1) rows
-        ends = xz[k:k + 2]
-        d = ends[1] - ends[0]
-        normal = np.array([d[1], 0.0, -d[0]]) / np.hypot(*d)  # outward, right of the direction
-        pos = np.stack([np.repeat(ends[:, 0][None], stacks + 1, 0).ravel(),
-                        np.repeat(y, 2), np.repeat(ends[:, 1][None], stacks + 1, 0).ravel()], 1)
-        uv = np.stack([np.tile(s[k:k + 2], stacks + 1), np.repeat(y / height, 2)], 1)
-        parts.append(MeshData(pos, grid_triangles(stacks, 1), np.tile(normal, (len(pos), 1)), uv))
-    return MeshData.concatenate(parts)
+    d = xz[1:] - xz[:-1]
+    normals = np.stack([d[:, 1], np.zeros(slices), -d[:, 0]], 1)  # right of the direction: out
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    # Vertex (facet k, row r, column c) sits at profile point k + c and height y[r].
+    k, r, c = (a.ravel() for a in np.meshgrid(np.arange(slices), np.arange(stacks + 1),
+                                              np.arange(2), indexing="ij"))
+    ends = xz[k + c]
+    positions = np.stack([ends[:, 0], y[r], ends[:, 1]], 1)
+    texcoords = np.stack([s[k + c], y[r] / height], 1)
+    per_facet = 2 * (stacks + 1)
+    tris = grid_triangles(stacks, 1)[None] + per_facet * np.arange(slices)[:, None, None]
+    return MeshData(positions, tris.reshape(-1, 3), normals[k], texcoords)
 
 
 @primitive(
