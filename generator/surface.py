@@ -43,6 +43,22 @@ def fan_triangles(centre: int, ring_start: int, count: int, flip: bool = False) 
     return tris[:, [0, 2, 1]] if flip else tris
 
 
+def disc(radius: float, slices: int, y: float, up: bool, centre_uv=(0.5, 0.5),
+         uv_radius: float = 0.5) -> MeshData:
+    """A flat disc in the plane at height ``y`` facing +Y (``up``) or -Y: the centre plus a ring
+    of ``slices`` vertices at a = j*2pi/slices, (x, z) = (cos a, sin a).  The texture maps as a
+    disc of ``uv_radius`` around ``centre_uv``.  A disc has no texture seam, so no duplicate."""
+    a = np.arange(slices) * 2 * np.pi / slices
+    c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
+    ring = np.stack([radius * c, np.full_like(c, y), radius * s], 1)
+    positions = np.concatenate([[[0.0, y, 0.0]], ring])
+    texcoords = np.concatenate([[centre_uv], np.stack([centre_uv[0] + uv_radius * c,
+                                                       centre_uv[1] + uv_radius * s], 1)])
+    normals = np.tile([0.0, 1.0 if up else -1.0, 0.0], (slices + 1, 1))
+    # (centre, ring[j], ring[j+1]) is counter-clockwise seen from below; flip for the top.
+    return MeshData(positions, fan_triangles(0, 1, slices, flip=up), normals, texcoords)
+
+
 def surface_normals(du: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit ``du x dv`` and a mask of where it is defined (both partials non-parallel)."""
     scale = float(max(np.abs(du).max(initial=0.0), np.abs(dv).max(initial=0.0), 1e-300))

@@ -11,17 +11,7 @@ import numpy as np
 from engine.core.mesh import MeshData
 from generator.params import Float, Int
 from generator.registry import primitive
-from generator.surface import fan_triangles, grid_triangles, snap_zero
-
-
-def _disc(radius, slices, y, normal_y, flip):
-    """Centre + ring of ``slices`` vertices, texcoords as a disc in [0, 1]^2 (no seam)."""
-    a = np.arange(slices) * 2 * np.pi / slices
-    c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
-    positions = np.concatenate([[[0.0, y, 0.0]], np.stack([radius * c, np.full_like(c, y), radius * s], 1)])
-    texcoords = np.concatenate([[[0.5, 0.5]], np.stack([0.5 + 0.5 * c, 0.5 + 0.5 * s], 1)])
-    normals = np.tile([0.0, normal_y, 0.0], (slices + 1, 1))
-    return MeshData(positions, fan_triangles(0, 1, slices, flip), normals, texcoords)
+from generator.surface import disc, grid_triangles, snap_zero
 
 
 @primitive(
@@ -34,8 +24,7 @@ def _disc(radius, slices, y, normal_y, flip):
         slices + 1 + stacks * (slices + 1) + slices, slices + slices * (2 * stacks - 1)),
 )
 def cone(radius: float, height: float, slices: int, stacks: int) -> MeshData:
-    # Base seen from below: (centre, ring[j], ring[j+1]) is counter-clockwise there.
-    base = _disc(radius, slices, 0.0, -1.0, flip=False)
+    base = disc(radius, slices, 0.0, up=False)
 
     i, j = (x.ravel() for x in np.meshgrid(np.arange(stacks), np.arange(slices + 1), indexing="ij"))
     a = j * 2 * np.pi / slices

@@ -12,19 +12,7 @@ import numpy as np
 from engine.core.mesh import MeshData
 from generator.params import Flag, Float, Int
 from generator.registry import primitive
-from generator.surface import fan_triangles, grid_triangles, snap_zero
-
-
-def _cap(radius, slices, y, up, centre_uv, uv_radius):
-    """Centre + ring of ``slices`` vertices (a disc has no texture seam)."""
-    a = np.arange(slices) * 2 * np.pi / slices
-    c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
-    positions = np.concatenate([[[0.0, y, 0.0]], np.stack([radius * c, np.full_like(c, y), radius * s], 1)])
-    texcoords = np.concatenate([[centre_uv], np.stack([centre_uv[0] + uv_radius * c,
-                                                       centre_uv[1] + uv_radius * s], 1)])
-    normals = np.tile([0.0, 1.0 if up else -1.0, 0.0], (slices + 1, 1))
-    # (centre, ring[j], ring[j+1]) is counter-clockwise seen from below; flip for the top.
-    return MeshData(positions, fan_triangles(0, 1, slices, flip=up), normals, texcoords)
+from generator.surface import disc, grid_triangles, snap_zero
 
 
 @primitive(
@@ -54,7 +42,7 @@ def cylinder(radius: float, height: float, slices: int, stacks: int,
         np.stack([1 - j / slices, t0 + t_span * i / stacks], 1),
     )
     return MeshData.concatenate([
-        _cap(radius, slices, 0.0, False, bottom_uv, uv_r),
+        disc(radius, slices, 0.0, False, bottom_uv, uv_r),
         side,
-        _cap(radius, slices, height, True, top_uv, uv_r),
+        disc(radius, slices, height, True, top_uv, uv_r),
     ])
