@@ -1,13 +1,19 @@
 """``engine``: the scene engine's command line.
 
-Commands arrive with the features that need them (loading and validating scenes, rendering,
-the interactive window); ``engine --help`` lists only those that exist.
+    engine info SCENE.xml [--assets DIR]...      what a scene holds, and its warnings
+    engine validate SCENE.xml [--assets DIR]...  exit 0 when it loads, 2 with the error
+
+Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
+(EngineError) print one line and exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
+import time
+from pathlib import Path
 
 from engine import __version__
 from engine.core.errors import EngineError
@@ -20,13 +26,124 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
+class _Collect(logging.Handler):
+    """Keeps warning messages (they still print too) for the reports."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())
+
+
+def _load(args):
+    from engine.ecs.scene import load_scene
+
+    start = time.perf_counter()
+    scene = load_scene(args.scene, assets=args.assets, strict=args.strict)
+    return scene, time.perf_counter() - start
+
+
+def _vec(v) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+def info_text(scene, seconds: float, warnings: list[str]) -> str:
+    """The report of ``engine info`` (also used by tests)."""
+    from engine.core.steps import CurveTranslate, TimedRotate, TimedScale
+
+    cam = scene.camera
+    arrays = scene.arrays
+    lights = scene.lights()
+    timed = [s for steps in arrays.steps for s in steps]
+    count = lambda kind: sum(isinstance(s, kind) for s in timed)  # noqa: E731
+    aligned = sum(isinstance(s, CurveTranslate) and s.align for s in timed)
+    triangles = sum(scene.meshes.meshes[h].triangle_count for h in arrays.model_mesh.tolist())
+    distinct = sum(m.triangle_count for m in scene.meshes.meshes)
+    center, radius = scene.bounds()
+    lines = [
+        f"scene: {scene.path}",
+        f"window: {scene.window[0]}x{scene.window[1]}",
+        f"camera: {cam.kind} at {_vec(cam.position)} looking at {_vec(cam.look_at)}, up "
+        f"{_vec(cam.up)}, fov {cam.fov_deg:g}, near {cam.near:g}, far {cam.far:g}",
+        f"lights: {len(lights)}" + "".join(
+            f"\n  {light.kind}" + (f" at {_vec(light.position)}" if light.kind != "directional" else "")
+            + (f" direction {_vec(light.direction)}" if light.kind != "point" else "")
+            + (f" cutoff {light.cutoff_deg:g}" if light.kind == "spot" else "")
+            for light in lights),
+        f"entities: {len(arrays.entity)} groups, {scene.total_models} models, {len(lights)} lights",
+        f"meshes: {len(scene.meshes)} files, {distinct} distinct triangles, {triangles} "
+        f"triangles drawn when everything is visible",
+        f"textures: {len(scene.textures)}",
+        f"animated groups: {len(arrays.animated)} (timed rotations {count(TimedRotate)}, "
+        f"Catmull-Rom translations {count(CurveTranslate)} of which {aligned} aligned, "
+        f"timed scales {count(TimedScale)})",
+        f"bounds: centre {_vec(center)}, radius {radius:g}" if radius >= 0 else "bounds: empty",
+        f"files read: {len(scene.desc.files)} XML",
+        f"load time: {seconds:.3f} s",
+        f"warnings: {len(warnings)}",
+        *(f"  {w}" for w in warnings),
+    ]
+    return "\n".join(lines)
+
+
+def cmd_info(args) -> int:
+    collect = _Collect()
+    logging.getLogger().addHandler(collect)
+    try:
+        scene, seconds = _load(args)
+    finally:
+        logging.getLogger().removeHandler(collect)
+    print(info_text(scene, seconds, collect.messages))
+    return 0
+
+
+def cmd_validate(args) -> int:
+    collect = _Collect()
+    logging.getLogger().addHandler(collect)
+    try:
+        scene, _ = _load(args)
+    finally:
+        logging.getLogger().removeHandler(collect)
+    print(f"{args.scene}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models, "
+          f"{len(collect.messages)} warnings)")
+    return 0
+
+
+def _scene_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scene", type=Path, metavar="SCENE.xml", help="the XML world file")
+    parser.add_argument("--assets", type=Path, action="append", default=[], metavar="DIR",
+                        help="another folder to look for models and textures in (repeatable)")
+    parser.add_argument("--strict", action="store_true", help="treat warnings as errors")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _OneLineParser(
         prog="engine",
         description="A 3D scene-graph engine for XML scenes (Computação Gráfica).",
     )
     parser.add_argument("--version", action="version", version=f"engine {__version__}")
+    commands = parser.add_subparsers(metavar="COMMAND", parser_class=_OneLineParser)
+    info = commands.add_parser("info", help="what a scene holds: camera, lights, counts, bounds, "
+                               "warnings")
+    _scene_arguments(info)
+    info.set_defaults(run=cmd_info)
+    validate = commands.add_parser("validate", help="check a scene: exit 0 if it loads, 2 with "
+                                   "the error")
+    _scene_arguments(validate)
+    validate.set_defaults(run=cmd_validate)
     return parser
+
+
+def _configure_logging() -> None:
+    root = logging.getLogger()
+    if not any(getattr(h, "_engine_cli", False) for h in root.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("warning: %(message)s"))
+        handler._engine_cli = True
+        root.addHandler(handler)
+    root.setLevel(logging.WARNING)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -36,6 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     if command is None:
         parser.print_help(sys.stderr)
         return 2
+    _configure_logging()
     try:
         return command(args)
     except EngineError as exc:

@@ -24,11 +24,22 @@ def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale: float = 1.0)
     v = np.asarray(vectors, dtype=np.float64)
     length2 = np.einsum("ij,ij->i", v, v)
     valid = length2 > EPS_NORMAL2 * scale * scale
+    if valid.all():  # the common case, in three numpy calls (this runs every frame)
+        return v / np.sqrt(length2)[:, None], valid
     unit = np.empty_like(v)
     unit[valid] = v[valid] / np.sqrt(length2[valid])[:, None]
     fb = np.broadcast_to(np.asarray(fallback, dtype=np.float64), v.shape)
     unit[~valid] = fb[~valid]
     return unit, valid
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (N, 3) arrays (np.cross costs ~5x more for small N)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:

@@ -1,0 +1,216 @@
+"""``Scene``: the one handle a caller needs -- load, update(t), ask what to draw, pick.
+
+A Scene owns a named esper world and switches to it inside its own methods (restoring the
+previous one), so two scenes in one process never see each other's entities and no caller needs
+``esper.switch_world``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import esper
+import numpy as np
+
+from engine.core.bounds import merge_spheres
+from engine.core.camera import look_at, perspective
+from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
+from engine.ecs.build import Builder, camera_component
+from engine.ecs.components import (
+    BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Texture, Transform,
+    WorldTransform,
+)
+from engine.ecs.stores import MeshStore, TextureStore
+from engine.ecs.systems import DEFAULT_SYSTEMS
+from engine.io.assets import AssetCache
+from engine.io.scene_desc import SceneDesc
+
+_world_ids = itertools.count(1)
+
+
+@dataclass(frozen=True, slots=True)
+class Picked:
+    entity: int
+    name: str
+
+
+class Scene:
+    """A loaded scene.  Build with :func:`load_scene` (or ``Scene(desc)`` from a description)."""
+
+    def __init__(self, desc: SceneDesc, assets: list[Path] | None = None):
+        self.desc = desc
+        self.path = desc.path
+        self.window = desc.window
+        self.warnings = list(desc.warnings)
+        self.meshes, self.textures = MeshStore(), TextureStore()
+        self._world = f"engine.scene.{next(_world_ids)}"
+        self.timings: dict[str, float] = {}
+        with self.active():
+            builder = Builder(AssetCache(assets), self.meshes, self.textures)
+            player = builder.scene(desc)
+            self._rebuild()
+            camera = camera_component(desc.camera, player, self.bounds())
+            self.camera_entity = esper.create_entity(camera)
+        self.systems = sorted((system(self) for system in DEFAULT_SYSTEMS),
+                              key=lambda s: -s.priority)
+
+    # ------------------------------------------------------------------ world access
+
+    @contextlib.contextmanager
+    def active(self):
+        """Make this scene's esper world current for the block (then restore the previous)."""
+        previous = esper.current_world
+        esper.switch_world(self._world)
+        try:
+            yield
+        finally:
+            esper.switch_world(previous)
+
+    def query(self, *component_types):
+        """The entities having every given component type, in this scene's world: a list of
+        (entity, component) for one type, (entity, (c1, c2, ...)) for several."""
+        with self.active():
+            if len(component_types) == 1:
+                return list(esper.get_component(component_types[0]))
+            return [(e, tuple(c)) for e, c in esper.get_components(*component_types)]
+
+    def component(self, entity: int, component_type):
+        """The component of an entity, or None."""
+        with self.active():
+            return esper.try_component(entity, component_type)
+
+    def close(self) -> None:
+        """Forget this scene's world (the Scene is unusable afterwards)."""
+        if esper.current_world == self._world:
+            esper.switch_world("default")
+        with contextlib.suppress(KeyError, PermissionError):
+            esper.delete_world(self._world)
+
+    # ------------------------------------------------------------------ dense arrays
+
+    def _rebuild(self) -> None:
+        """Derive the dense arrays from the components (after loading or editing), and attach
+        the WorldTransform / BoundingSphere views to every group and model."""
+        parent_of = {e: p.entity for e, p in esper.get_component(Parent)}
+        groups = [GroupSpec(e, parent_of.get(e), t.steps)
+                  for e, (_, t) in esper.get_components(Group, Transform)]
+        models = [ModelSpec(e, parent_of[e], m.handle) for e, m in esper.get_component(Mesh)]
+        arrays = self.arrays = SceneArrays(groups, models, self.meshes.centers, self.meshes.radii)
+        n_groups = len(arrays.entity)
+        for row, entity in enumerate(arrays.entity.tolist()):
+            esper.add_component(entity, WorldTransform(arrays.world[row]))
+            esper.add_component(entity, BoundingSphere(arrays.spheres[row]))
+        for i, entity in enumerate(arrays.model_entity.tolist()):
+            esper.add_component(entity, WorldTransform(arrays.world[arrays.model_group[i]]))
+            esper.add_component(entity, BoundingSphere(arrays.spheres[n_groups + i]))
+        self._fill_model_tables()
+
+    def _fill_model_tables(self) -> None:
+        """Materials and texture handles per model (in the arrays' model order), for batching
+        without esper lookups."""
+        entities = self.arrays.model_entity
+        self.materials = np.zeros((len(entities), 13))
+        self.texture_of = np.full(len(entities), -1, dtype=np.int64)
+        self.name_of: dict[int, str] = {e: n.name for e, n in esper.get_component(Name)}
+        index = {int(e): i for i, e in enumerate(entities)}
+        for e, m in esper.get_component(Material):
+            if e in index:
+                self.materials[index[e]] = (*m.diffuse, *m.ambient, *m.specular, *m.emissive,
+                                            m.shininess)
+        for e, tex in esper.get_component(Texture):
+            if e in index:
+                self.texture_of[index[e]] = tex.handle
+
+    # ------------------------------------------------------------------ per frame
+
+    def update(self, t: float) -> None:
+        """Run every system, in stage order, for time t (seconds, float64).
+
+        Per-system wall times in milliseconds are left in ``self.timings`` (esper's own
+        timed_process rounds to whole milliseconds, too coarse for a 3 ms frame)."""
+        t = float(t)
+        with self.active():
+            for system in self.systems:
+                start = time.perf_counter()
+                system.process(t)
+                self.timings[type(system).__name__] = (time.perf_counter() - start) * 1e3
+
+    @property
+    def camera(self) -> Camera:
+        with self.active():
+            return esper.component_for_entity(self.camera_entity, Camera)
+
+    def view_matrix(self) -> np.ndarray:
+        cam = self.camera
+        return look_at(cam.position, cam.look_at, cam.up)
+
+    def projection_matrix(self, aspect: float | None = None) -> np.ndarray:
+        cam = self.camera
+        aspect = aspect or self.window[0] / self.window[1]
+        return perspective(cam.fov_deg, aspect, cam.near, cam.far)
+
+    def clip_from_world(self, aspect: float | None = None) -> np.ndarray:
+        return self.projection_matrix(aspect) @ self.view_matrix()
+
+    def lights(self) -> list[Light]:
+        return [light for _, light in self.query(Light)]
+
+    def bounds(self) -> tuple[np.ndarray, float]:
+        """The sphere around every root's sphere: (centre (3,), radius; < 0 for an empty scene)."""
+        roots = np.flatnonzero(self.arrays.parent < 0)  # group rows come first in spheres
+        if not len(roots):
+            return np.zeros(3), -1.0
+        c, r = merge_spheres(self.arrays.spheres[roots, :3], self.arrays.spheres[roots, 3],
+                             np.array([0]))
+        return c[0], float(r[0])
+
+    @property
+    def total_models(self) -> int:
+        return len(self.arrays.model_entity)
+
+    def visible_models(self) -> np.ndarray:
+        """Indices into the model tables (model_entity, materials, texture_of, ...) of the
+        models to draw after the last update's culling."""
+        return np.flatnonzero(self.arrays.model_visible)
+
+    @property
+    def drawn_models(self) -> int:
+        return int(self.arrays.model_visible.sum())
+
+    def model_world(self, models: np.ndarray | None = None) -> np.ndarray:
+        """World matrices (n, 4, 4) of the given models (all by default)."""
+        group = self.arrays.model_group if models is None else self.arrays.model_group[models]
+        return self.arrays.world[group]
+
+    # ------------------------------------------------------------------ picking
+
+    def pick(self, x: int, y: int, id_buffer: np.ndarray) -> Picked | None:
+        """The entity drawn at pixel (x, y) of an id buffer filled by a backend.
+
+        Coordinates are window pixels with (0, 0) at the top-left; the buffer is top row first
+        (numpy convention), so the pixel is ``id_buffer[y, x]`` -- not the original's
+        ``height - y`` read, which was one row off.  0 means background.
+        """
+        h, w = id_buffer.shape[:2]
+        if not (0 <= x < w and 0 <= y < h):
+            return None
+        entity = int(id_buffer[y, x])
+        if entity <= 0:
+            return None
+        return Picked(entity, self.name_of.get(entity, ""))
+
+
+def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> Scene:
+    """Read an XML world file and build its Scene.
+
+    Raises:
+        FormatError: the XML, an included file or a model file is broken or missing (the
+            message names file:line:col).
+    """
+    from engine.io.scene_xml import read_scene
+
+    return Scene(read_scene(path, strict=strict), assets=assets)

@@ -1,0 +1,89 @@
+"""Finding and loading the files a scene names, each exactly once per scene.
+
+A path resolves relative to the file that names it, then against each search folder
+(``--assets DIR``) in order.  Models and textures are cached by their resolved real path, so a
+model used by 4000 entities is read once, and nothing the scene does not name is read.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+
+from engine.core.errors import EngineError, FormatError
+from engine.io.obj_read import read_obj
+from engine.io.scene_desc import AssetRef
+
+log = logging.getLogger("engine.io")
+
+
+def resolve(ref: AssetRef, search: list[Path]) -> Path:
+    """The existing file ``ref`` names.  Raises FormatError listing every path tried."""
+    written = Path(ref.path)
+    tried = [written] if written.is_absolute() else [ref.base / written, *(d / written for d in search)]
+    for candidate in tried:
+        if candidate.is_file():
+            return candidate
+    shown = ", ".join(str(p) for p in tried)
+    raise FormatError(f"file '{ref.path}' not found (tried: {shown})", ref.pos)
+
+
+def read_texture(path: Path) -> np.ndarray:
+    """Decode an image to (h, w, 4) uint8 RGBA, bottom row first.  Raises FormatError."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as img:
+            rgba = np.asarray(img.convert("RGBA"))
+    except (OSError, UnidentifiedImageError, ValueError) as exc:
+        raise FormatError(f"cannot decode image: {exc}", None) from None
+    return np.ascontiguousarray(rgba[::-1])
+
+
+class AssetCache:
+    """Resolved path -> loaded resource, for one scene."""
+
+    def __init__(self, search: list[Path] | None = None):
+        self.search = [Path(p) for p in (search or [])]
+        self._meshes: dict[str, object] = {}
+        self._textures: dict[str, np.ndarray | None] = {}
+        self._keys: dict[tuple[Path, str], tuple[Path, str]] = {}
+
+    def _resolve(self, ref: AssetRef) -> tuple[Path, str]:
+        """(path, canonical key) of ``ref``; the same (folder, text) is looked up once."""
+        memo = (ref.base, ref.path)
+        found = self._keys.get(memo)
+        if found is None:
+            path = resolve(ref, self.search)
+            found = self._keys[memo] = (path, os.path.realpath(path))
+        return found
+
+    def mesh(self, ref: AssetRef):
+        """(canonical path, MeshData).  Raises FormatError (missing file or bad model)."""
+        path, key = self._resolve(ref)
+        if key not in self._meshes:
+            self._meshes[key] = read_obj(path)
+        return key, self._meshes[key]
+
+    def texture(self, ref: AssetRef):
+        """(key, image) or (key, None) when missing or unreadable -- a warning, not an error:
+        the caller shows a fallback texture and rendering continues."""
+        try:
+            path, key = self._resolve(ref)
+        except EngineError as exc:
+            key = f"missing:{ref.path}"
+            if key not in self._textures:
+                log.warning("%s; using the fallback texture", exc)
+                self._textures[key] = None
+            return key, None
+        if key not in self._textures:
+            try:
+                self._textures[key] = read_texture(path)
+            except FormatError as exc:
+                where = f"{ref.pos}: " if ref.pos else ""
+                log.warning("%stexture %s: %s; using the fallback texture", where, path, exc.message)
+                self._textures[key] = None
+        return key, self._textures[key]

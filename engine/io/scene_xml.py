@@ -1,0 +1,484 @@
+"""Reader of XML world files into a :class:`SceneDesc` (plain data; nothing is loaded or built).
+
+The schema is the assignment's (SEED_FEATURES 4.1) with these tolerances and extensions:
+
+* element and attribute names in any case (``posX``/``posx``, ``<LookAt>``), comments, whitespace
+  around numbers, the children of an element in any order (``<models>`` before ``<transform>``),
+  any number of top-level groups;
+* booleans ``true``/``false``/``1``/``0`` in any case; anything else is an error;
+* light ``type`` is ``point``, ``directional`` (the default), ``spot`` or ``spotlight``, any case;
+  camera ``type`` is ``orbital`` (the default), ``free`` or ``thirdperson`` (also
+  ``third_person``/``thirdPerson``), which needs a nested ``<group>``: the player;
+* several ``<transform>`` elements, and several steps of one kind in one, are all applied in
+  document order; ``<translate time=T>`` / ``<scale time=T>`` with >= 4 ``<point>`` children are
+  closed Catmull-Rom loops; ``<rotate time=T>`` is a full turn every T seconds (``time`` wins over
+  ``angle``); a rotate needs ``angle`` or ``time`` and a non-zero axis;
+* missing coordinates are 0 (1 for scale factors, including timed-scale points); a missing
+  ``<up>`` is (0, 1, 0); a ``<projection>`` without ``fov`` gives 60 degrees (the original's
+  double-radians bug is fixed);
+* a missing ``<window>`` (or width/height) is 512 with a warning; a missing ``<camera>`` gives
+  ``camera = None`` with a warning (the camera will frame the scene);
+* colours are 0-255 divided by 255 (not clamped); missing components keep the assignment defaults
+  (diffuse 200, ambient 50, specular 0, emissive 0, shininess 0);
+* includes: ``<group file="x.xml">`` adds x.xml's top-level groups as children of the group, and
+  ``<xmls><xml file="x.xml"/></xmls>`` (in the world or a group) adds them at that level; their
+  lights are appended to the scene's (after the main file's); their window and camera are ignored.
+  Paths are relative to the including file; a cycle is an error naming the chain.
+
+Unknown elements and attributes are ignored with one warning per distinct name (logged on
+``engine.io`` and kept in ``SceneDesc.warnings`` as ``file:line:col: message``); ``strict=True``
+makes every warning an error.  Every other problem is a :class:`FormatError` at ``file:line:col``
+that names the element or attribute and what was expected.  Parsing itself is
+:mod:`engine.io.xml_safe` (no DTDs, no entities, no network, 256 MiB at most).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from engine.core.errors import FormatError
+from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.io.scene_desc import (
+    DEFAULT_FAR, DEFAULT_FOV, DEFAULT_NEAR, DEFAULT_SPOT_CUTOFF, DEFAULT_WINDOW, AssetRef,
+    CameraDesc, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
+)
+from engine.io.xml_fields import FieldReader, XmlDoc, plain_points, quote
+from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
+
+#: Groups nested deeper than this (includes count) are refused: it bounds the recursion.
+MAX_GROUP_DEPTH = 100
+#: Include directives processed for one scene at most (a diamond of includes grows fast).
+MAX_INCLUDES = 1000
+#: Largest accepted window side, in pixels.
+MAX_WINDOW_SIDE = 100_000
+
+_INF = math.inf
+_XYZ = ("x", "y", "z")
+_POS = ("posx", "posy", "posz")
+_DIR = ("dirx", "diry", "dirz")
+_RGB = ("r", "g", "b")
+
+_ATTRS = {
+    "world": frozenset(), "lights": frozenset(), "models": frozenset(), "xmls": frozenset(),
+    "transform": frozenset(), "color": frozenset(),
+    "window": frozenset({"width", "height"}),
+    "camera": frozenset({"type"}),
+    "position": frozenset(_XYZ), "lookat": frozenset(_XYZ), "up": frozenset(_XYZ),
+    "point": frozenset(_XYZ),
+    "projection": frozenset({"fov", "near", "far"}),
+    "light": frozenset({"type", "cutoff", *_POS, *_DIR}),
+    "group": frozenset({"file"}),
+    "translate": frozenset({"time", "align", *_XYZ}),
+    "rotate": frozenset({"angle", "time", "clockwise", *_XYZ}),
+    "scale": frozenset({"time", *_XYZ}),
+    "model": frozenset({"file", "name"}),
+    "texture": frozenset({"file"}),
+    "xml": frozenset({"file"}),
+    "diffuse": frozenset(_RGB), "ambient": frozenset(_RGB), "specular": frozenset(_RGB),
+    "emissive": frozenset(_RGB),
+    "shininess": frozenset({"value"}),
+}
+_CHILDREN = {
+    "world": frozenset({"window", "camera", "lights", "group", "xmls"}),
+    "camera": frozenset({"position", "lookat", "up", "projection", "group"}),
+    "lights": frozenset({"light"}),
+    "group": frozenset({"transform", "models", "group", "xmls"}),
+    "xmls": frozenset({"xml"}),
+    "transform": frozenset({"translate", "rotate", "scale"}),
+    "curve": frozenset({"point"}),
+    "models": frozenset({"model"}),
+    "model": frozenset({"texture", "color"}),
+    "color": frozenset({"diffuse", "ambient", "specular", "emissive", "shininess"}),
+}
+_LIGHT_KINDS = {"point": "point", "directional": "directional", "spot": "spot",
+                "spotlight": "spot"}
+_CAMERA_KINDS = {"orbital": "orbital", "free": "free", "thirdperson": "thirdperson",
+                 "third_person": "thirdperson", "third-person": "thirdperson"}
+
+
+def read_scene(path: str | os.PathLike, *, strict: bool = False) -> SceneDesc:
+    """Read an XML world file and its includes.
+
+    Raises:
+        FormatError: unreadable, unsafe or malformed XML, or a scene that breaks the schema (with
+            file:line:col); with ``strict``, also anything that would only be a warning.
+    """
+    name = os.fspath(path)
+    return _Reader(name, strict).scene(name, read_xml_bytes(name))
+
+
+def parse_scene(source: str | bytes, path: str | os.PathLike = "<string>", *,
+                strict: bool = False) -> SceneDesc:
+    """Parse XML world text; ``path`` names it in messages and its folder is the base of the
+    relative paths (assets and includes).  Raises FormatError like :func:`read_scene`."""
+    name = os.fspath(path)
+    return _Reader(name, strict).scene(name, to_bytes(source))
+
+
+class _Reader(FieldReader):
+    """The state of one read: warnings so far, the include chain, lights from includes."""
+
+    ATTRS = _ATTRS
+    CHILDREN = _CHILDREN
+
+    def __init__(self, name: str, strict: bool):
+        super().__init__(strict)
+        self.files: list[Path] = []
+        self.root_lights: list[LightDesc] = []
+        self.included_lights: list[LightDesc] = []
+        self._stack: list[tuple[str, str]] = []      # (real path, display name) being read
+        self._cache: dict[str, bytes] = {}
+        self._includes = 0
+        self._root_dir = os.path.dirname(os.path.abspath(name))
+
+    # ------------------------------------------------------------------ files and includes
+
+    def _display(self, path: str) -> str:
+        try:
+            return os.path.relpath(os.path.abspath(path), self._root_dir)
+        except ValueError:          # another drive (Windows)
+            return path
+
+    def _remember(self, path: str, real: str, data: bytes) -> None:
+        if real not in self._cache:
+            self._cache[real] = data
+            self.files.append(Path(path))
+
+    def scene(self, name: str, data: bytes) -> SceneDesc:
+        real = os.path.realpath(name)
+        self._remember(name, real, data)
+        doc = XmlDoc(name, data, parse_xml(data, name))
+        root = self._root(doc)
+        self._stack.append((real, self._display(name)))
+        window, camera, groups = self.world(doc, root, depth=0, main=True)
+        self._stack.pop()
+        return SceneDesc(path=Path(name), window=window, camera=camera,
+                         lights=self.root_lights + self.included_lights, groups=groups,
+                         warnings=self.warnings, files=self.files)
+
+    @staticmethod
+    def _root(doc: XmlDoc):
+        root = doc.src.root
+        tag = root.tag if isinstance(root.tag, str) else "?"
+        if tag.lower() != "world":
+            raise FormatError(f"the root element must be <world>, got <{tag}>", doc.src.pos(root))
+        return root
+
+    def include(self, doc: XmlDoc, el, written: str, depth: int) -> list[GroupDesc]:
+        """The top-level groups of the file ``written`` (relative to doc), lights set aside."""
+        where = doc.src.pos(el)
+        self._includes += 1
+        if self._includes > MAX_INCLUDES:
+            raise FormatError(f"more than {MAX_INCLUDES} includes in one scene", where)
+        path = os.path.join(doc.base, written)
+        real = os.path.realpath(path)
+        if any(real == seen for seen, _ in self._stack):
+            chain = [shown for _, shown in self._stack] + [self._display(path)]
+            raise FormatError("include cycle: " + " -> ".join(chain), where)
+        data = self._cache.get(real)
+        if data is None:
+            data = read_xml_bytes(path, where, "included file")
+            self._remember(path, real, data)
+        sub = XmlDoc(path, data, parse_xml(data, path))
+        root = self._root(sub)
+        self._stack.append((real, self._display(path)))
+        try:
+            return self.world(sub, root, depth, main=False)[2]
+        finally:
+            self._stack.pop()
+
+    # ------------------------------------------------------------------ world
+
+    def world(self, doc: XmlDoc, root, depth: int, main: bool):
+        """(window, camera, groups) of a <world>; an included world's window/camera are skipped."""
+        self.attrs(doc, root, "world")
+        lights = self.root_lights if main else self.included_lights
+        groups: list[GroupDesc] = []
+        window = camera = None
+        for name, child in self.children(doc, root, "world"):
+            if name == "group":
+                groups.append(self.group(doc, child, depth + 1))
+            elif name == "xmls":
+                self.xmls(doc, child, groups, depth)
+            elif name == "lights":
+                self.attrs(doc, child, "lights")
+                lights.extend(self.light(doc, light) for _, light in
+                              self.children(doc, child, "lights"))
+            elif not main:
+                continue
+            elif (window if name == "window" else camera) is not None:
+                self.warn(doc.src.pos(child),
+                          f"duplicate <{child.tag}> in <{root.tag}> (only the first is used)")
+            elif name == "window":
+                window = self.window(doc, child)
+            else:
+                camera = self.camera(doc, child)
+        if main:
+            if window is None:
+                self.warn(doc.src.pos(root), "no <window>: using "
+                          f"{DEFAULT_WINDOW[0]}x{DEFAULT_WINDOW[1]}")
+                window = DEFAULT_WINDOW
+            if camera is None:
+                self.warn(doc.src.pos(root), "no <camera>: the camera will frame the scene")
+        return window, camera, groups
+
+    def window(self, doc: XmlDoc, el) -> tuple[int, int]:
+        a = self.attrs(doc, el, "window")
+        self.no_children(doc, el, "<window> has no children")
+        return (self._side(doc, el, a, "width", DEFAULT_WINDOW[0]),
+                self._side(doc, el, a, "height", DEFAULT_WINDOW[1]))
+
+    def _side(self, doc: XmlDoc, el, a: dict, key: str, default: int) -> int:
+        text = a.get(key)
+        if text is None:
+            self.warn(doc.src.pos(el), f'<{el.tag}> has no "{key}": using {default}')
+            return default
+        try:
+            value = float(text)
+        except ValueError:
+            value = 0.0
+        if not 0 < value <= MAX_WINDOW_SIDE or not value.is_integer() or "_" in text:
+            raise self.attr_error(doc, el, key, f"must be a positive integer (at most "
+                                                f"{MAX_WINDOW_SIDE}), got {quote(text)}")
+        return int(value)
+
+    def camera(self, doc: XmlDoc, el) -> CameraDesc:
+        a = self.attrs(doc, el, "camera")
+        kind = "orbital"
+        if "type" in a:
+            kind = _CAMERA_KINDS.get(a["type"].strip().lower())
+            if kind is None:
+                raise self.attr_error(doc, el, "type", "must be orbital, free or thirdperson, got "
+                                      + quote(a["type"]))
+        parts: dict[str, object] = {}
+        players = []
+        for name, child in self.children(doc, el, "camera"):
+            if name == "group":
+                players.append(child)
+            elif name in parts:
+                self.warn(doc.src.pos(child),
+                          f"duplicate <{child.tag}> in <{el.tag}> (only the first is used)")
+            else:
+                parts[name] = child
+        cam = CameraDesc(position=self._point(doc, el, parts, "position"),
+                         look_at=self._point(doc, el, parts, "lookat"), kind=kind,
+                         pos=doc.src.pos(el))
+        if "up" in parts:
+            up_el = parts["up"]
+            up = self.vec(doc, up_el, self.attrs(doc, up_el, "up"), _XYZ, 0.0)
+            self.no_children(doc, up_el, f"<{up_el.tag}> has no children")
+            if up == [0.0, 0.0, 0.0]:
+                raise FormatError(f"<{up_el.tag}> must not be (0, 0, 0)", doc.src.pos(up_el))
+            cam.up = _array(up)
+        if "projection" in parts:
+            self._projection(doc, parts["projection"], cam)
+        if kind == "thirdperson":
+            if not players:
+                raise FormatError(f'<{el.tag} type="{a["type"]}"> is missing required element '
+                                  "<group> (the player)", doc.src.pos(el))
+            for extra in players[1:]:
+                self.warn(doc.src.pos(extra), f"duplicate <{extra.tag}> in <{el.tag}> (only the "
+                                              "first is the player)")
+            cam.player = self.group(doc, players[0], 1)
+        elif players:
+            self.warn(doc.src.pos(players[0]), f'<{players[0].tag}> in <{el.tag} type="{kind}"> '
+                                               '(ignored: only type="thirdperson" has a player)')
+        return cam
+
+    def _point(self, doc: XmlDoc, cam_el, parts: dict, name: str):
+        el = parts.get(name)
+        if el is None:
+            shown = "lookAt" if name == "lookat" else name
+            raise FormatError(f"<{cam_el.tag}> is missing required element <{shown}>",
+                              doc.src.pos(cam_el))
+        self.no_children(doc, el, f"<{el.tag}> has no children")
+        return _array(self.vec(doc, el, self.attrs(doc, el, name), _XYZ, 0.0))
+
+    def _projection(self, doc: XmlDoc, el, cam: CameraDesc) -> None:
+        a = self.attrs(doc, el, "projection")
+        self.no_children(doc, el, f"<{el.tag}> has no children")
+        fov = self.opt_number(doc, el, a, "fov", DEFAULT_FOV)
+        near = self.opt_number(doc, el, a, "near", DEFAULT_NEAR)
+        far = self.opt_number(doc, el, a, "far", DEFAULT_FAR)
+        if not 0 < fov < 180:
+            raise self.attr_error(doc, el, "fov", f"must be between 0 and 180 degrees "
+                                                  f"(exclusive), got {fov:g}")
+        if near <= 0:
+            raise self.attr_error(doc, el, "near", f"must be > 0, got {near:g}")
+        if far <= near:
+            key = "far" if "far" in a else "near"
+            raise self.attr_error(doc, el, key, f"must give far > near, got near={near:g} "
+                                                f"far={far:g}")
+        cam.fov_deg, cam.near, cam.far = fov, near, far
+
+    def light(self, doc: XmlDoc, el) -> LightDesc:
+        a = self.attrs(doc, el, "light")
+        self.no_children(doc, el, "<light> has no children")
+        kind = "directional"
+        if "type" in a:
+            kind = _LIGHT_KINDS.get(a["type"].strip().lower())
+            if kind is None:
+                raise self.attr_error(doc, el, "type", "must be point, directional, spot or "
+                                      f"spotlight, got {quote(a['type'])}")
+        light = LightDesc(kind, pos=doc.src.pos(el))
+        if kind != "directional":
+            light.position = _array(self.vec(doc, el, a, _POS, 0.0))
+        if kind != "point" and any(k in a for k in _DIR):
+            direction = self.vec(doc, el, a, _DIR, 0.0)
+            if direction == [0.0, 0.0, 0.0]:
+                raise FormatError(f"<{el.tag}> direction (dirX, dirY, dirZ) must not be "
+                                  "(0, 0, 0)", doc.src.pos(el))
+            light.direction = _array(direction)
+        if kind == "spot":
+            cutoff = self.opt_number(doc, el, a, "cutoff", DEFAULT_SPOT_CUTOFF)
+            if not 0 < cutoff <= 180:
+                raise self.attr_error(doc, el, "cutoff", f"must be in (0, 180] degrees, got "
+                                                         f"{cutoff:g}")
+            light.cutoff_deg = cutoff
+        return light
+
+    # ------------------------------------------------------------------ groups
+
+    def group(self, doc: XmlDoc, el, depth: int) -> GroupDesc:
+        if depth > MAX_GROUP_DEPTH:
+            raise FormatError(f"groups are nested more than {MAX_GROUP_DEPTH} deep",
+                              doc.src.pos(el))
+        a = self.attrs(doc, el, "group")
+        group = GroupDesc(pos=doc.src.pos(el))
+        if "file" in a:
+            group.children.extend(self.include(doc, el, self.required(doc, el, a, "file"),
+                                               depth))
+        steps: list = []
+        for name, child in self.children(doc, el, "group"):
+            if name == "group":
+                group.children.append(self.group(doc, child, depth + 1))
+            elif name == "transform":
+                self.transform(doc, child, steps)
+            elif name == "models":
+                self.attrs(doc, child, "models")
+                group.models.extend(self.model(doc, model) for _, model in
+                                    self.children(doc, child, "models"))
+            else:
+                self.xmls(doc, child, group.children, depth)
+        group.steps = tuple(steps)
+        return group
+
+    def xmls(self, doc: XmlDoc, el, out: list, depth: int) -> None:
+        self.attrs(doc, el, "xmls")
+        for _, child in self.children(doc, el, "xmls"):
+            a = self.attrs(doc, child, "xml")
+            out.extend(self.include(doc, child, self.required(doc, child, a, "file"), depth))
+
+    def transform(self, doc: XmlDoc, el, steps: list) -> None:
+        self.attrs(doc, el, "transform")
+        for name, child in self.children(doc, el, "transform"):
+            a = self.attrs(doc, child, name)
+            if name == "translate":
+                steps.append(self._translate(doc, child, a))
+            elif name == "rotate":
+                steps.append(self._rotate(doc, child, a))
+            else:
+                steps.append(self._scale(doc, child, a))
+
+    def _translate(self, doc: XmlDoc, el, a: dict):
+        if "time" not in a:
+            self.no_children(doc, el, 'points need time="seconds"')
+            return Translate(self.vec(doc, el, a, _XYZ, 0.0))
+        period = self._period(doc, el, a)
+        align = self.boolean(doc, el, a, "align", False)
+        return CurveTranslate(period, self._curve(doc, el, 0.0), align)
+
+    def _scale(self, doc: XmlDoc, el, a: dict):
+        if "time" not in a:
+            self.no_children(doc, el, 'points need time="seconds"')
+            return Scale(self.vec(doc, el, a, _XYZ, 1.0))
+        return TimedScale(self._period(doc, el, a), self._curve(doc, el, 1.0))
+
+    def _rotate(self, doc: XmlDoc, el, a: dict):
+        self.no_children(doc, el, "<rotate> has no children")
+        timed = "time" in a
+        if not timed and "angle" not in a:
+            raise FormatError(f'<{el.tag}> is missing required attribute "angle" (or "time" for '
+                              "a timed rotation)", doc.src.pos(el))
+        period = self._period(doc, el, a) if timed else 0.0
+        angle = 0.0 if timed else self.number(doc, el, "angle", a["angle"])
+        axis = self.vec(doc, el, a, _XYZ, 0.0)
+        if axis == [0.0, 0.0, 0.0]:
+            raise FormatError(f"<{el.tag}> axis (x, y, z) must not be (0, 0, 0)",
+                              doc.src.pos(el))
+        if timed:
+            return TimedRotate(period, axis, self.boolean(doc, el, a, "clockwise", False))
+        return Rotate(angle, axis)
+
+    def _period(self, doc: XmlDoc, el, a: dict) -> float:
+        period = self.number(doc, el, "time", a["time"])
+        if period <= 0:
+            raise self.attr_error(doc, el, "time", f"must be > 0 seconds, got {period:g}")
+        return period
+
+    def _curve(self, doc: XmlDoc, el, default: float):
+        points = plain_points(el)
+        if points is not None and len(points) >= 4 and np.isfinite(points).all():
+            return points
+        allowed = _ATTRS["point"]
+        points = []
+        for _, point in self.children(doc, el, "curve"):
+            a = {k.lower(): v for k, v in point.items()}
+            if a.keys() != allowed:             # the common case is exactly x, y, z
+                a = self.attrs(doc, point, "point")
+            if len(point):
+                self.no_children(doc, point, "<point> has no children")
+            points.append(self.vec(doc, point, a, _XYZ, default))
+        if len(points) < 4:
+            raise FormatError(f'<{el.tag} time="{_attr_text(el, "time")}"> needs at least 4 '
+                              f"<point> elements (a closed Catmull-Rom curve), got {len(points)}",
+                              doc.src.pos(el))
+        return points
+
+    # ------------------------------------------------------------------ models
+
+    def model(self, doc: XmlDoc, el) -> ModelDesc:
+        a = self.attrs(doc, el, "model")
+        pos = doc.src.pos(el)
+        model = ModelDesc(AssetRef(self.required(doc, el, a, "file"), doc.base, pos),
+                          name=a.get("name", ""), pos=pos)
+        parts = self.first_of_each(doc, el, "model")
+        if "texture" in parts:
+            tex = parts["texture"]
+            ta = self.attrs(doc, tex, "texture")
+            self.no_children(doc, tex, f"<{tex.tag}> has no children")
+            model.texture = AssetRef(self.required(doc, tex, ta, "file"), doc.base,
+                                     doc.src.pos(tex))
+        if "color" in parts:
+            model.material = self._material(doc, parts["color"])
+        return model
+
+    def _material(self, doc: XmlDoc, el) -> MaterialDesc:
+        self.attrs(doc, el, "color")
+        material = MaterialDesc()
+        for name, child in self.first_of_each(doc, el, "color").items():
+            a = self.attrs(doc, child, name)
+            self.no_children(doc, child, f"<{child.tag}> has no children")
+            if name == "shininess":
+                material.shininess = self.opt_number(doc, child, a, "value", material.shininess)
+                continue
+            old = getattr(material, name)
+            rgb = self.vec(doc, child, a, _RGB, _INF)      # inf (never a value): keep the default
+            setattr(material, name, tuple(o if v == _INF else v / 255.0
+                                          for o, v in zip(old, rgb)))
+        return material
+
+
+def _attr_text(el, key: str) -> str:
+    for k, v in el.items():
+        if k.lower() == key:
+            return v
+    return ""
+
+
+def _array(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64)

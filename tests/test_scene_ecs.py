@@ -1,0 +1,291 @@
+"""Scenes as entities: the esper wrapper, transforms, animation, bounds, culling and picking."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import esper
+import numpy as np
+import pytest
+
+from engine.core.bounds import bounding_sphere, centroid_sphere
+from engine.core.camera import look_at, perspective
+from engine.core.curves import CurveSet
+from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.core.transforms import rotations, scalings, translations
+from engine.ecs import Name, Scene, WorldTransform
+from engine.io.scene_desc import AssetRef, CameraDesc, GroupDesc, ModelDesc, SceneDesc
+from generator.registry import default_registry
+from engine.io import write_3d
+
+
+@pytest.fixture
+def ball(tmp_path) -> Path:
+    """A unit sphere model file in a temporary folder."""
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1.0, slices=12, stacks=6))
+    return tmp_path
+
+
+def model(folder, name="", file="ball.3d"):
+    return ModelDesc(AssetRef(file, folder), name=name)
+
+
+def scene_of(folder, *groups, camera=None) -> Scene:
+    camera = camera or CameraDesc(np.array([0.0, 0.0, 20.0]), np.zeros(3))
+    return Scene(SceneDesc(folder / "scene.xml", camera=camera, groups=list(groups)))
+
+
+def world_of(scene, name):
+    for entity, (n, w) in scene.query(Name, WorldTransform):
+        if n.name == name:
+            return w.matrix
+    raise KeyError(name)
+
+
+# --------------------------------------------------------------------------- esper wrapper
+
+
+def test_two_scenes_never_see_each_other(ball):
+    a = scene_of(ball, GroupDesc(models=[model(ball, "a1"), model(ball, "a2")]))
+    b = scene_of(ball, GroupDesc(models=[model(ball, "b1")]))
+    before = esper.current_world
+    assert sorted(n.name for _, n in a.query(Name)) == ["a1", "a2"]
+    assert [n.name for _, n in b.query(Name)] == ["b1"]
+    assert esper.current_world == before  # the caller's world is left as it was
+    a.update(1.0)
+    assert a.total_models == 2 and b.total_models == 1
+
+
+# --------------------------------------------------------------------------- transforms
+
+
+def test_steps_apply_in_document_order(ball):
+    steps_tr = (Translate([5, 0, 0]), Rotate(90, [0, 1, 0]))
+    steps_rt = (Rotate(90, [0, 1, 0]), Translate([5, 0, 0]))
+    s = scene_of(ball, GroupDesc(steps=steps_tr, models=[model(ball, "tr")]),
+                 GroupDesc(steps=steps_rt, models=[model(ball, "rt")]))
+    expected_tr = translations([5, 0, 0])[0] @ rotations(math.pi / 2, [0, 1, 0])[0]
+    expected_rt = rotations(math.pi / 2, [0, 1, 0])[0] @ translations([5, 0, 0])[0]
+    assert np.allclose(world_of(s, "tr"), expected_tr)
+    assert np.allclose(world_of(s, "rt"), expected_rt)
+    assert np.allclose(world_of(s, "rt")[:3, 3], [0, 0, -5])  # +X rotated 90 deg about Y
+
+
+def test_world_is_parent_times_local_and_static_subtrees_stay_put(ball):
+    child = GroupDesc(steps=(Scale([2, 2, 2]),), models=[model(ball, "child")])
+    spinning = GroupDesc(steps=(Translate([0, 3, 0]), TimedRotate(4.0, [0, 0, 1])), children=[child])
+    still = GroupDesc(steps=(Translate([7, 0, 0]),), models=[model(ball, "still")])
+    s = scene_of(ball, spinning, still)
+    static_world = world_of(s, "still").copy()
+    for t in (0.0, 1.0, 2.5):
+        s.update(t)
+        expected = (translations([0, 3, 0])[0] @ rotations(2 * math.pi * t / 4, [0, 0, 1])[0]
+                    @ scalings([2, 2, 2])[0])
+        assert np.allclose(world_of(s, "child"), expected)
+        assert np.array_equal(world_of(s, "still"), static_world)
+    arrays = s.arrays
+    assert arrays.dynamic.sum() == 2  # the spinning group and its child only
+    for start, dynamic_end, end in arrays.levels:  # moving rows first, static rows never touched
+        assert arrays.dynamic[start:dynamic_end].all() and not arrays.dynamic[dynamic_end:end].any()
+
+
+@pytest.mark.parametrize("clockwise, sign", [(False, 1), (True, -1)])
+def test_timed_rotation_is_counter_clockwise_unless_clockwise(ball, clockwise, sign):
+    s = scene_of(ball, GroupDesc(steps=(TimedRotate(8.0, [0, 1, 0], clockwise), Translate([1, 0, 0])),
+                                 models=[model(ball, "m")]))
+    s.update(2.0)  # a quarter turn
+    assert np.allclose(world_of(s, "m")[:3, 3], [0, 0, -sign * 1.0])
+
+
+# --------------------------------------------------------------------------- Catmull-Rom
+
+
+LOOP = np.array([[0, 0, 4], [4, 0, 0], [0, 0, -4], [-4, 10, 0.0]])
+
+
+def test_catmull_rom_passes_through_its_points_in_time():
+    curves = CurveSet([LOOP], [10.0])
+    for k in range(4):
+        pos, _ = curves.evaluate(k * 10.0 / 4)
+        assert np.allclose(pos[0], LOOP[k])
+    pos0, _ = curves.evaluate(0.0)
+    pos1, _ = curves.evaluate(10.0 - 1e-9)
+    assert np.allclose(pos0, pos1, atol=1e-6)  # closed loop
+
+
+def test_catmull_rom_derivative_is_exact():
+    curves = CurveSet([LOOP], [10.0])
+    for t in (0.3, 3.7, 6.2, 9.1):
+        h = 1e-6
+        _, deriv = curves.evaluate(t)
+        numeric = (curves.evaluate(t + h)[0] - curves.evaluate(t - h)[0]) / (2 * h)
+        # d/dt = d/dlt * N / period
+        assert np.allclose(deriv[0] * 4 / 10.0, numeric[0], rtol=1e-5, atol=1e-7)
+
+
+def _curve_scene(ball, align=True, points=LOOP):
+    return scene_of(ball, GroupDesc(steps=(CurveTranslate(10.0, points, align),),
+                                    models=[model(ball, "m")]))
+
+
+def test_align_is_a_pure_function_of_time(ball):
+    one = _curve_scene(ball)
+    one.update(37.5)
+    many = _curve_scene(ball)
+    for t in np.linspace(0, 37.5, 10_001):
+        many.update(t)
+    assert np.array_equal(world_of(one, "m"), world_of(many, "m"))
+
+
+def test_aligned_frame_follows_the_tangent_and_is_a_rotation(ball):
+    s = _curve_scene(ball)
+    curves = CurveSet([LOOP], [10.0])
+    for t in np.linspace(0, 10, 41):
+        s.update(t)
+        m = world_of(s, "m")
+        r = m[:3, :3]
+        assert np.allclose(r.T @ r, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0.999
+        tangent = curves.evaluate(t)[1][0]
+        assert np.allclose(r[:, 0], tangent / np.linalg.norm(tangent))
+
+
+def test_horizontal_loop_keeps_up_like_the_original(ball):
+    flat = LOOP * [1, 0, 1]
+    s = _curve_scene(ball, points=flat)
+    for t in (0.0, 1.3, 4.4, 9.9):
+        s.update(t)
+        assert np.allclose(world_of(s, "m")[:3, 1], [0, 1, 0])
+
+
+def test_repeated_points_and_vertical_tangents_stay_finite(ball):
+    pts = np.array([[0, 0, 0], [0, 0, 0], [0, 5, 0], [0, 10, 0], [0, 10, 0], [1, 5, 0.0]])
+    s = _curve_scene(ball, points=pts)
+    for t in np.linspace(0, 10, 61):
+        s.update(t)
+        assert np.isfinite(world_of(s, "m")).all()
+
+
+def test_long_times_animate_as_smoothly_as_short_ones(ball):
+    s = _curve_scene(ball, align=False)
+
+    def step(t):
+        s.update(t)
+        a = world_of(s, "m")[:3, 3].copy()
+        s.update(t + 1 / 60)
+        return np.linalg.norm(world_of(s, "m")[:3, 3] - a)
+
+    # t = 1e7 is a whole number of periods from t = 0 (period 10 s)
+    assert step(1e7) == pytest.approx(step(0.0), rel=1e-4)
+    assert step(1e7 + 3.3) == pytest.approx(step(3.3), rel=1e-4)
+
+
+def test_timed_scale_is_a_loop_of_scale_factors(ball):
+    pts = np.array([[1, 1, 1], [2, 2, 2], [3, 3, 3], [2, 2, 2.0]])
+    s = scene_of(ball, GroupDesc(steps=(TimedScale(4.0, pts),), models=[model(ball, "m")]))
+    s.update(1.0)
+    assert np.allclose(np.diag(world_of(s, "m"))[:3], 2.0)
+
+
+# --------------------------------------------------------------------------- bounds
+
+
+@pytest.mark.parametrize("name, params", [
+    ("cone", dict(radius=1.0, height=3.0, slices=16, stacks=4)),
+    ("cylinder", dict(radius=0.5, height=4.0, slices=16, stacks=2, multi_textured=False)),
+    ("box", dict(length=2.0, divisions=3, multi_textured=False)),
+])
+def test_mesh_spheres_are_tighter_than_the_originals_and_enclose(name, params):
+    p = default_registry().get(name)(**params).positions
+    c, r = bounding_sphere(p)
+    _, r_orig = centroid_sphere(p)
+    assert r <= r_orig + 1e-12
+    assert np.linalg.norm(p - c, axis=1).max() <= r + 1e-12
+    if name == "cone":  # the minimum sphere passes through the apex and the base rim: r = 5/3
+        assert r < 0.96 * r_orig and r == pytest.approx(5 / 3, rel=0.02)
+
+
+def test_real_model_sphere_is_tighter(shared):
+    from engine.io import read_obj
+
+    p = read_obj(shared / "seed-project" / "models" / "bunny.obj").positions
+    _, r = bounding_sphere(p)
+    _, r_orig = centroid_sphere(p)
+    assert r < r_orig
+
+
+def test_entity_and_group_spheres(ball):
+    s = scene_of(ball, GroupDesc(models=[model(ball, "a")], children=[
+        GroupDesc(steps=(Translate([10, 0, 0]), Scale([1, 3, 2])), models=[model(ball, "b")])]))
+    arrays = s.arrays
+    spheres = {name: arrays.spheres[len(arrays.entity) + i]
+               for i, e in enumerate(arrays.model_entity.tolist())
+               for name in [s.name_of[e]]}
+    assert np.allclose(spheres["b"][:3], [10, 0, 0]) and spheres["b"][3] == pytest.approx(3.0)
+    root = arrays.spheres[0]
+    for sph in spheres.values():  # the group's sphere holds its children's
+        assert np.linalg.norm(sph[:3] - root[:3]) + sph[3] <= root[3] + 1e-9
+
+
+# --------------------------------------------------------------------------- culling
+
+
+def test_culling_hides_what_is_behind_and_whole_subtrees(ball):
+    camera = CameraDesc(np.array([0.0, 0.0, 10.0]), np.zeros(3))
+    front = GroupDesc(models=[model(ball, "front")])
+    behind = GroupDesc(steps=(Translate([0, 0, 30]),), models=[model(ball, "behind")],
+                       children=[GroupDesc(models=[model(ball, "behind-child")])])
+    s = scene_of(ball, front, behind, camera=camera)
+    s.update(0.0)
+    drawn = {s.name_of[int(e)] for e in s.arrays.model_entity[s.visible_models()]}
+    assert drawn == {"front"}
+    assert (s.drawn_models, s.total_models) == (1, 3)
+
+
+def test_frustum_edges(ball):
+    camera = CameraDesc(np.array([0.0, 0.0, 10.0]), np.zeros(3), fov_deg=60, near=1, far=100)
+    half_width = 10 * math.tan(math.radians(30))  # at the origin's depth (square window)
+    groups = [GroupDesc(steps=(Translate([x, 0, 0]),), models=[model(ball, f"x{x:g}")])
+              for x in (half_width + 0.9, half_width + 1.5)]
+    s = scene_of(ball, *groups, camera=camera)
+    s.update(0.0)
+    drawn = {s.name_of[int(e)] for e in s.arrays.model_entity[s.visible_models()]}
+    assert drawn == {f"x{half_width + 0.9:g}"}  # sphere of radius 1 still touches the frustum
+
+
+# --------------------------------------------------------------------------- picking
+
+
+def test_pick_reads_the_right_pixel(ball):
+    s = scene_of(ball, GroupDesc(models=[model(ball, "target"), model(ball)]))
+    named, unnamed = (int(e) for e in s.arrays.model_entity)
+    ids = np.zeros((4, 6), dtype=np.uint32)
+    ids[0, 5] = named   # top-right pixel only
+    ids[3, 0] = unnamed
+    assert s.pick(5, 0, ids).name == "target"   # (x, y) from the top-left, no off-by-one
+    assert s.pick(5, 1, ids) is None
+    assert s.pick(0, 3, ids).entity == unnamed and s.pick(0, 3, ids).name == ""
+    assert s.pick(6, 0, ids) is None and s.pick(-1, 0, ids) is None
+
+
+# --------------------------------------------------------------------------- camera
+
+
+def test_camera_matrices_match_glm_and_survive_degenerate_input():
+    from pyglm import glm
+
+    view = look_at([10, 20, 8], [0, 0, 0], [0, 1, 0])
+    ref = np.array(glm.lookAt(glm.vec3(10, 20, 8), glm.vec3(0), glm.vec3(0, 1, 0)))
+    assert np.allclose(view, ref, atol=1e-5)
+    proj = perspective(60, 1.5, 1, 1000)
+    assert np.allclose(proj, np.array(glm.perspective(glm.radians(60), 1.5, 1, 1000)), atol=1e-5)
+    assert np.isfinite(look_at([0, 5, 0], [0, 0, 0], [0, 1, 0])).all()  # up along the view
+    assert np.isfinite(look_at([1, 1, 1], [1, 1, 1])).all()            # eye on the target
+
+
+def test_missing_camera_frames_the_scene(ball):
+    s = Scene(SceneDesc(ball / "s.xml", camera=None, groups=[
+        GroupDesc(steps=(Translate([100, 0, 0]),), models=[model(ball, "far")])]))
+    s.update(0.0)
+    assert s.drawn_models == 1
+    assert np.allclose(s.camera.look_at, [100, 0, 0])
