@@ -134,7 +134,7 @@ class SceneArrays:
     def animate(self, t: float) -> None:
         """Local matrices of the groups with timed steps, at time t."""
         if len(self.animated):
-            self.local[self.program.rows] = self.program.evaluate(t)
+            self.program.write(self.local, t)
 
     def propagate(self, every: bool = False) -> None:
         """world = parent world @ local, one batched product per level (moving rows only)."""

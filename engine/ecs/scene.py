@@ -18,6 +18,7 @@ import numpy as np
 
 from engine.core.bounds import merge_spheres
 from engine.core.camera import look_at, perspective
+from engine.core.memory import retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
 from engine.ecs.components import (
@@ -42,6 +43,7 @@ class Scene:
     """A loaded scene.  Build with :func:`load_scene` (or ``Scene(desc)`` from a description)."""
 
     def __init__(self, desc: SceneDesc, assets: list[Path] | None = None):
+        retain_freed_memory()  # per-frame temporaries are reused, not faulted in every frame
         self.desc = desc
         self.path = desc.path
         self.window = desc.window
