@@ -1,0 +1,153 @@
+"""Whole scenes from XML: every reference scene loads, files are read once, bad scenes say why,
+and the engine info / validate commands."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import engine.io.assets as assets
+from engine.cli import main as engine_main
+from engine.core.errors import FormatError
+from engine.ecs import Texture, load_scene
+from engine.io import write_3d
+from generator.registry import default_registry
+
+
+def _scenes(shared):
+    return sorted((shared / "seed-tests" / "scenes").glob("*/*.xml")) + \
+        sorted((shared / "seed-project" / "scenes").glob("*.xml"))
+
+
+def test_every_reference_scene_loads(shared):
+    scenes = _scenes(shared)
+    assert len(scenes) >= 30
+    for path in scenes:
+        scene = load_scene(path)
+        scene.update(1.234)
+        assert scene.total_models > 0, path
+        assert np.isfinite(scene.arrays.world).all() and np.isfinite(scene.arrays.spheres).all()
+        scene.close()
+
+
+def test_solar_system_reads_each_file_once(shared, monkeypatch):
+    reads = {"models": [], "textures": []}
+    real_obj, real_tex = assets.read_obj, assets.read_texture
+    monkeypatch.setattr(assets, "read_obj", lambda p: reads["models"].append(p) or real_obj(p))
+    monkeypatch.setattr(assets, "read_texture", lambda p: reads["textures"].append(p) or real_tex(p))
+    scene = load_scene(shared / "seed-project" / "solar-system" / "scene.xml")
+    assert scene.total_models == 4016
+    assert len(reads["models"]) == len(set(reads["models"])) == 3
+    assert len(reads["textures"]) == len(set(reads["textures"])) == 12
+    assert len(scene.meshes) == 3 and len(scene.textures) == 12
+    scene.update(0.0)
+    assert 0 < scene.drawn_models < scene.total_models  # the default camera culls part of it
+
+
+def _scene_file(tmp_path, body: str, model: bool = True) -> str:
+    if model:
+        write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=8, stacks=4))
+    path = tmp_path / "scene.xml"
+    path.write_text(f"<world><window width='64' height='64'/><camera><position x='0' y='0' z='10'/>"
+                    f"<lookAt x='0' y='0' z='0'/></camera>{body}</world>")
+    return str(path)
+
+
+def test_missing_model_names_the_element_and_the_paths_tried(tmp_path):
+    path = _scene_file(tmp_path, "<group><models>\n<model file='nope.3d'/></models></group>")
+    with pytest.raises(FormatError) as info:
+        load_scene(path, assets=[tmp_path / "extra"])
+    message = str(info.value)
+    assert message.startswith(f"{path}:2:1:") and "nope.3d" in message
+    assert str(tmp_path / "nope.3d") in message and str(tmp_path / "extra" / "nope.3d") in message
+
+
+def test_search_folders_find_assets(tmp_path):
+    (tmp_path / "lib").mkdir()
+    write_3d(tmp_path / "lib" / "thing.3d", default_registry().get("plane")(length=1, divisions=1))
+    path = _scene_file(tmp_path, "<group><models><model file='thing.3d'/></models></group>")
+    assert load_scene(path, assets=[tmp_path / "lib"]).total_models == 1
+
+
+def test_missing_texture_is_a_warning_and_a_checker(tmp_path, caplog):
+    path = _scene_file(tmp_path, "<group><models><model file='ball.3d'><texture file='gone.png'/>"
+                       "</model><model file='ball.3d'><texture file='gone.png'/></model>"
+                       "</models></group>")
+    scene = load_scene(path)
+    handles = {t.handle for _, t in scene.query(Texture)}
+    assert len(handles) == 1
+    image = scene.textures.images[handles.pop()]
+    assert image.shape[2] == 4 and {tuple(p) for p in image.reshape(-1, 4)} == {
+        (255, 0, 255, 255), (0, 0, 0, 255)}
+    warnings = [r.getMessage() for r in caplog.records if "gone.png" in r.getMessage()]
+    assert len(warnings) == 1 and "fallback texture" in warnings[0]
+
+
+def test_textures_are_decoded_bottom_row_first(tmp_path):
+    from PIL import Image
+
+    img = np.zeros((2, 1, 3), dtype=np.uint8)
+    img[0] = (255, 0, 0)  # top row red
+    Image.fromarray(img).save(tmp_path / "t.png")
+    path = _scene_file(tmp_path, "<group><models><model file='ball.3d'><texture file='t.png'/>"
+                       "</model></models></group>")
+    scene = load_scene(path)
+    image = scene.textures.images[0]
+    assert tuple(image[1, 0]) == (255, 0, 0, 255) and tuple(image[0, 0]) == (0, 0, 0, 255)
+
+
+def test_broken_model_file_names_its_line(tmp_path):
+    (tmp_path / "bad.3d").write_text("v 0 0 0\nv 1 0 0\nf 1 2 3\n")
+    path = _scene_file(tmp_path, "<group><models><model file='bad.3d'/></models></group>", model=False)
+    with pytest.raises(FormatError, match=r"bad\.3d:3: face refers to vertex 3"):
+        load_scene(path)
+
+
+# --------------------------------------------------------------------------- the CLI
+
+
+def run(capsys, *argv):
+    code = engine_main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_info_reports_the_scene(tmp_path, capsys):
+    path = _scene_file(tmp_path, "<lights><light type='point' posX='1' posY='2' posZ='3'/></lights>"
+                       "<group><transform><rotate time='4' x='0' y='1' z='0'/></transform>"
+                       "<models><model file='ball.3d' name='b'/><model file='ball.3d'/></models>"
+                       "</group><group><bogus/></group>")
+    code, out, err = run(capsys, "info", path)
+    assert code == 0
+    assert "window: 64x64" in out and "camera: orbital at (0, 0, 10)" in out
+    assert "lights: 1\n  point at (1, 2, 3)" in out
+    assert "entities: 2 groups, 2 models, 1 lights" in out
+    assert "meshes: 1 files, 48 distinct triangles, 96 triangles drawn" in out
+    assert "animated groups: 1 (timed rotations 1" in out
+    assert "warnings: 1" in out and "bogus" in out and "bogus" in err
+
+
+def test_validate_exit_codes(tmp_path, capsys):
+    good = _scene_file(tmp_path, "<group><models><model file='ball.3d'/></models></group>")
+    code, out, _ = run(capsys, "validate", good)
+    assert code == 0 and "valid (1 groups, 1 models, 0 warnings)" in out
+    (tmp_path / "bad.xml").write_text("<world><group><transform><translate x='MERCURY'/>")
+    code, _, err = run(capsys, "validate", str(tmp_path / "bad.xml"))
+    assert code == 2 and err.count("\n") == 1 and "bad.xml:1:" in err and "Traceback" not in err
+    code, _, err = run(capsys, "validate", str(tmp_path / "missing.xml"))
+    assert code == 2 and "missing.xml" in err
+
+
+def test_strict_turns_warnings_into_errors(tmp_path, capsys):
+    path = _scene_file(tmp_path, "<group><bogus/><models><model file='ball.3d'/></models></group>")
+    assert run(capsys, "validate", path)[0] == 0
+    code, _, err = run(capsys, "validate", "--strict", path)
+    assert code == 2 and "bogus" in err
+
+
+def test_engine_help_lists_the_commands(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        engine_main(["--help"])
+    out = capsys.readouterr().out
+    assert exit_info.value.code == 0 and "info" in out and "validate" in out
+    assert run(capsys)[0] == 2
