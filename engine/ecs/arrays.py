@@ -118,6 +118,10 @@ class SceneArrays:
             while p >= 0 and not sphere_dynamic[p]:
                 sphere_dynamic[p] = True
                 p = self.parent[p]
+        # A model alone in its group has its group's sphere: culling tests the group only.
+        children = np.bincount(child_parent[child_parent >= 0], minlength=g)
+        self._shared_models = np.flatnonzero(children[self.model_group] == 1)
+        self._own_models = g + np.flatnonzero(children[self.model_group] != 1)
         self.merges_all, self.merges_dynamic = [], []
         for d in range(len(self.levels) - 1, -1, -1):
             kids = np.flatnonzero((child_parent >= 0) & (parent_depth == d))
@@ -165,10 +169,15 @@ class SceneArrays:
     def cull(self, clip_from_world: np.ndarray) -> np.ndarray:
         """visible (G + M,): the sphere meets the frustum and so do all its ancestors'."""
         planes = frustum_planes(clip_from_world)
-        vis = spheres_in_frustum(planes, self.spheres[:, :3], self.spheres[:, 3])
+        g = self._g
+        vis = np.ones(len(self.spheres), dtype=bool)
+        vis[:g] = spheres_in_frustum(planes, self.spheres[:g, :3], self.spheres[:g, 3])
+        own = self._own_models
+        if len(own):
+            vis[own] = spheres_in_frustum(planes, self.spheres[own, :3], self.spheres[own, 3])
         for s, _, e in self.levels[1:]:
             vis[s:e] &= vis[self.parent[s:e]]
-        vis[self._g:] &= vis[self.model_group]
+        vis[g:] &= vis[self.model_group]  # models sharing their group's sphere take its answer
         self.visible = vis
         return vis
 

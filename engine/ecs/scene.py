@@ -55,8 +55,8 @@ class Scene:
             builder = Builder(AssetCache(assets), self.meshes, self.textures)
             player = builder.scene(desc)
             self._rebuild()
-            camera = camera_component(desc.camera, player, self.bounds())
-            self.camera_entity = esper.create_entity(camera)
+            self._camera = camera_component(desc.camera, player, self.bounds())
+            self.camera_entity = esper.create_entity(self._camera)
         self.systems = sorted((system(self) for system in DEFAULT_SYSTEMS),
                               key=lambda s: -s.priority)
 
@@ -143,8 +143,8 @@ class Scene:
 
     @property
     def camera(self) -> Camera:
-        with self.active():
-            return esper.component_for_entity(self.camera_entity, Camera)
+        """The scene camera's component (the object esper holds: edit it to move the camera)."""
+        return self._camera
 
     def view_matrix(self) -> np.ndarray:
         cam = self.camera
