@@ -38,11 +38,17 @@ class _Collect(logging.Handler):
 
 
 def _load(args):
+    """(scene, seconds to load, warnings logged while loading); warnings still print."""
     from engine.ecs.scene import load_scene
 
-    start = time.perf_counter()
-    scene = load_scene(args.scene, assets=args.assets, strict=args.strict)
-    return scene, time.perf_counter() - start
+    collect = _Collect()
+    logging.getLogger().addHandler(collect)
+    try:
+        start = time.perf_counter()
+        scene = load_scene(args.scene, assets=args.assets, strict=args.strict)
+        return scene, time.perf_counter() - start, collect.messages
+    finally:
+        logging.getLogger().removeHandler(collect)
 
 
 def _vec(v) -> str:
@@ -89,25 +95,15 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
 
 
 def cmd_info(args) -> int:
-    collect = _Collect()
-    logging.getLogger().addHandler(collect)
-    try:
-        scene, seconds = _load(args)
-    finally:
-        logging.getLogger().removeHandler(collect)
-    print(info_text(scene, seconds, collect.messages))
+    scene, seconds, warnings = _load(args)
+    print(info_text(scene, seconds, warnings))
     return 0
 
 
 def cmd_validate(args) -> int:
-    collect = _Collect()
-    logging.getLogger().addHandler(collect)
-    try:
-        scene, _ = _load(args)
-    finally:
-        logging.getLogger().removeHandler(collect)
+    scene, _, warnings = _load(args)
     print(f"{args.scene}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models, "
-          f"{len(collect.messages)} warnings)")
+          f"{len(warnings)} warnings)")
     return 0
 
 
