@@ -2,6 +2,8 @@
 
     engine info SCENE.xml [--assets DIR]...      what a scene holds, and its warnings
     engine validate SCENE.xml [--assets DIR]...  exit 0 when it loads, 2 with the error
+    engine render SCENE.xml -o OUT.png [...]     draw a frame headless
+    engine backends                              the render backends and whether they run here
 
 Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
 (EngineError) print one line and exit 2.
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import sys
 import time
 from pathlib import Path
@@ -107,6 +110,46 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def _size(text: str) -> tuple[int, int]:
+    w, sep, h = text.lower().partition("x")
+    if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
+        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, e.g. 512x512, got '{text}'")
+    return int(w), int(h)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"time must be a number of seconds, got '{text}'") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"time must be finite, got '{text}'")
+    return value
+
+
+def cmd_render(args) -> int:
+    from engine.core.frame import RenderOptions
+    from engine.render.offscreen import render, save_image
+
+    options = RenderOptions(polygon=args.polygon, axes=not args.no_axes, curves=not args.no_curves,
+                            bounds=args.bounds, normals=args.normals,
+                            cull_back=not args.no_cull)
+    scene, _, _ = _load(args)
+    image, _ = render(scene, args.time, args.size, options, backend=args.backend)
+    save_image(image, args.output)
+    print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
+          f"{scene.drawn_models}/{scene.total_models} models drawn ({args.backend} backend)")
+    return 0
+
+
+def cmd_backends(args) -> int:
+    from engine.backends import describe
+
+    for name, ok, why in describe():
+        print(f"{name:8s} {'available' if ok else 'unavailable'}  {why}")
+    return 0
+
+
 def _scene_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scene", type=Path, metavar="SCENE.xml", help="the XML world file")
     parser.add_argument("--assets", type=Path, action="append", default=[], metavar="DIR",
@@ -129,6 +172,25 @@ def build_parser() -> argparse.ArgumentParser:
                                    "the error")
     _scene_arguments(validate)
     validate.set_defaults(run=cmd_validate)
+    render = commands.add_parser("render", help="draw one frame of a scene to an image, headless")
+    _scene_arguments(render)
+    render.add_argument("-o", "--output", required=True, type=Path, metavar="OUT.png")
+    render.add_argument("--backend", default="soft", help="soft, gl or auto (default soft)")
+    render.add_argument("--size", type=_size, default=None, metavar="WxH",
+                        help="image size (default: the scene's window)")
+    render.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",
+                        help="scene time (default 0)")
+    render.add_argument("--polygon", choices=("auto", "fill", "line"), default="auto",
+                        help="auto: wireframe without lights, filled and lit with lights")
+    render.add_argument("--no-axes", action="store_true", help="hide the X/Y/Z axes")
+    render.add_argument("--no-curves", action="store_true", help="hide the Catmull-Rom paths")
+    render.add_argument("--no-cull", action="store_true", help="draw back faces too")
+    render.add_argument("--bounds", action="store_true", help="show bounding spheres")
+    render.add_argument("--normals", action="store_true", help="show vertex normals")
+    render.set_defaults(run=cmd_render)
+    backends = commands.add_parser("backends", help="list the render backends and whether "
+                                   "they can run here")
+    backends.set_defaults(run=cmd_backends)
     return parser
 
 

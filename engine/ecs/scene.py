@@ -47,6 +47,8 @@ class Scene:
         self.desc = desc
         self.path = desc.path
         self.window = desc.window
+        #: width / height the camera projects to (the window's, or a render's size)
+        self.aspect = desc.window[0] / desc.window[1]
         self.warnings = list(desc.warnings)
         self.meshes, self.textures = MeshStore(), TextureStore()
         self._world = f"engine.scene.{next(_world_ids)}"
@@ -152,8 +154,7 @@ class Scene:
 
     def projection_matrix(self, aspect: float | None = None) -> np.ndarray:
         cam = self.camera
-        aspect = aspect or self.window[0] / self.window[1]
-        return perspective(cam.fov_deg, aspect, cam.near, cam.far)
+        return perspective(cam.fov_deg, aspect or self.aspect, cam.near, cam.far)
 
     def clip_from_world(self, aspect: float | None = None) -> np.ndarray:
         return self.projection_matrix(aspect) @ self.view_matrix()

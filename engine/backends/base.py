@@ -1,0 +1,57 @@
+"""The backend contract.
+
+A backend has one job: take a FrameData (engine.core.frame) and produce a colour buffer, a depth
+buffer and an entity-id buffer, all **top row first**, for meshes and textures it was given once
+with ``upload``.  It must not touch the esper world, read files or know which scene it draws.
+
+Conventions both backends share (docs/ARCHITECTURE.md): OpenGL clip space (z in [-w, w]),
+pixel centres at +0.5, depth in [0, 1] with smaller = nearer and less-or-equal passing, colours
+float in [0, 1] inside and clamped on the final write, counter-clockwise front faces.  The
+lighting, texturing and line rules are written once in engine.backends.shading_spec (the
+equations of SEED_FEATURES.md section 4.6) and implemented by each backend.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.frame import FrameData
+from engine.core.mesh import MeshData
+
+
+class Backend:
+    """Base class; a backend sets ``name`` and implements the methods below."""
+
+    name = "abstract"
+
+    def __init__(self, width: int, height: int):
+        if width < 1 or height < 1:
+            raise ValueError(f"framebuffer size must be positive, got {width}x{height}")
+        self.width, self.height = int(width), int(height)
+
+    @classmethod
+    def availability(cls) -> tuple[bool, str]:
+        """(can it run here, why not); checked without creating anything heavy."""
+        return True, ""
+
+    def upload(self, meshes: list[MeshData], textures: list[np.ndarray]) -> None:
+        """Receive every mesh and texture (RGBA uint8, bottom row first) once, by handle."""
+        raise NotImplementedError(f"{self.name} backend does not implement upload")
+
+    def draw(self, frame: FrameData) -> None:
+        raise NotImplementedError(f"{self.name} backend does not implement draw")
+
+    def read_color(self) -> np.ndarray:
+        """(height, width, 3) uint8, top row first."""
+        raise NotImplementedError(f"{self.name} backend does not implement read_color")
+
+    def read_depth(self) -> np.ndarray:
+        """(height, width) float32 in [0, 1] (1 = nothing drawn), top row first."""
+        raise NotImplementedError(f"{self.name} backend does not implement read_depth")
+
+    def read_ids(self) -> np.ndarray:
+        """(height, width) uint32 entity ids (0 = background), top row first."""
+        raise NotImplementedError(f"{self.name} backend does not implement read_ids")
+
+    def close(self) -> None:
+        """Release what the backend holds (nothing, by default)."""

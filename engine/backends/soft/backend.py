@@ -1,0 +1,224 @@
+"""The numpy software rasterizer: the same pictures as the gl backend, with numpy alone.
+
+``draw`` reads as the pipeline: vertex -> clip (near plane) -> divide -> viewport -> cull ->
+rasterize -> depth test into a visibility buffer -> (after every batch) shade each visible pixel
+once -> lines (overlays, or the whole scene in wireframe) with the depth test.  Every stage works
+on arrays of all the triangles of a chunk of instances; no per-pixel or per-triangle Python.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.backends.base import Backend
+from engine.backends.soft.clip import clip_near, clip_segments
+from engine.backends.soft.raster import _edge_setup, rasterize, rasterize_lines, screen_area2
+from engine.backends.soft.shading import shade
+from engine.core.frame import FrameData
+
+#: Triangles per vertex-stage chunk (instances are grouped up to this many).
+TRIANGLES_PER_CHUNK = 1 << 17
+WIRE_COLOR = (1.0, 1.0, 1.0)
+# varyings per corner: world position (3), normal (3), texcoord (2)
+_POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
+
+
+def cofactor3(m: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) cofactor matrices: transform normals like inverse(transpose(M)) * det(M), but
+    finite for singular M (a zero scale gives zero normals, handled when normalising)."""
+    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
+    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
+
+
+class SoftBackend(Backend):
+    name = "soft"
+
+    def __init__(self, width: int, height: int):
+        super().__init__(width, height)
+        self.meshes: list = []
+        self.textures: list = []
+
+    def upload(self, meshes, textures) -> None:
+        from engine.backends.soft.texture import MipChain
+
+        self.meshes = list(meshes)
+        self.textures = [MipChain(img) for img in textures]  # mipmaps built once per texture
+
+    # ------------------------------------------------------------------ frame
+
+    def draw(self, frame: FrameData) -> None:
+        w, h = self.width, self.height
+        self._clear(frame)
+        pv = frame.clip_from_world
+        wire = []  # wireframe segments (clip space) and their entity ids
+        for batch in frame.batches:
+            for lo, hi in _instance_chunks(len(batch.models), self.meshes[batch.mesh].triangle_count):
+                clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv)
+                clip, attrs, src = clip_near(clip, attrs)
+                inst = inst[src]
+                xy, z, inv_w = _viewport(clip, w, h)
+                front = screen_area2(xy) < 0
+                if frame.cull_back:
+                    keep = np.flatnonzero(front)
+                else:  # draw back faces too: reorder them to the front-facing order
+                    keep = np.arange(len(xy))
+                    back = ~front
+                    for arr in (clip, attrs, xy, z, inv_w):
+                        arr[back] = arr[back][:, [0, 2, 1]]
+                clip, attrs, inst, xy, z, inv_w = (a[keep] for a in (clip, attrs, inst, xy, z, inv_w))
+                if frame.filled:
+                    self._fill(xy, z, inv_w, attrs, inst, batch)
+                else:
+                    edges = np.concatenate([clip[:, [0, 1]], clip[:, [1, 2]], clip[:, [2, 0]]])
+                    wire.append((edges, np.tile(batch.ids[inst], 3)))
+        if frame.filled:
+            self._shade(frame)
+        else:
+            for edges, ids in wire:
+                self._lines(edges[:, 0], edges[:, 1], np.tile(WIRE_COLOR, (len(ids), 1)), ids)
+        if len(frame.lines.colors):
+            p = frame.lines.points
+            ph = np.concatenate([p, np.ones((len(p), 1))], axis=1) @ pv.T
+            self._lines(ph[0::2], ph[1::2], frame.lines.colors, None)
+
+    def _clear(self, frame: FrameData) -> None:
+        n = self.width * self.height
+        self.color = np.tile(np.asarray(frame.clear_color, np.float32), (n, 1))
+        self.depth = np.ones(n, dtype=np.float64)
+        self.ids = np.zeros(n, dtype=np.uint32)
+        # visibility buffer: what is nearest in each pixel, shaded once at the end
+        self.g_attr = np.zeros((n, 8))
+        self.g_duv = np.zeros((n, 4))
+        self.g_material = np.zeros((n, 13))
+        self.g_texture = np.full(n, -1, dtype=np.int64)
+        self.g_covered = np.zeros(n, dtype=bool)
+
+    def _vertex_stage(self, batch, lo: int, hi: int, pv: np.ndarray):
+        """Corners of every triangle of instances lo..hi: clip (T, 3, 4), varyings (T, 3, 8),
+        instance (T,).  World space in float64."""
+        mesh = self.meshes[batch.mesh]
+        m = batch.models[lo:hi]
+        world = np.einsum("nij,vj->nvi", m[:, :3, :3], mesh.positions) + m[:, None, :3, 3]
+        clip = np.einsum("ij,nvj->nvi", pv[:, :3], world) + pv[:, 3]
+        v = mesh.vertex_count
+        var = np.zeros((len(m), v, 8))
+        var[..., _POS] = world
+        if mesh.normals is not None:
+            var[..., _NRM] = np.einsum("nij,vj->nvi", cofactor3(m[:, :3, :3]), mesh.normals)
+        if mesh.texcoords is not None:
+            var[..., _UV] = mesh.texcoords
+        f = mesh.indices
+        corner = (np.arange(len(m))[:, None, None] * v + f[None]).reshape(-1, 3)
+        inst = np.repeat(np.arange(lo, hi), len(f))
+        return clip.reshape(-1, 4)[corner], var.reshape(-1, 8)[corner], inst
+
+    def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
+        for frag in rasterize(xy, z, inv_w, self.width, self.height):
+            ok = (frag.depth >= 0) & (frag.depth <= 1)
+            pix, depth = frag.pix[ok], frag.depth[ok]
+            np.minimum.at(self.depth, pix, depth)
+            win = np.flatnonzero(depth <= self.depth[pix])
+            owner = np.full(self.width * self.height, -1, dtype=np.int64)
+            owner[pix[win]] = win  # one fragment per pixel (the last of equals, as LEQUAL)
+            win = win[owner[pix[win]] == win]
+            sel = np.flatnonzero(ok)[win]
+            tri, bary, p = frag.tri[sel], frag.bary[sel], pix[win]
+            corners = attrs[tri]  # (F, 3, 8)
+            self.g_attr[p] = np.einsum("fk,fkc->fc", bary, corners)
+            self.g_duv[p] = _uv_derivatives(xy[tri], inv_w[tri], frag.lam[sel], corners[:, :, _UV])
+            instance = inst[tri]
+            self.g_material[p] = batch.materials[instance]
+            self.g_texture[p] = batch.texture
+            self.ids[p] = batch.ids[instance]
+            self.g_covered[p] = True
+
+    def _shade(self, frame: FrameData) -> None:
+        from engine.backends.soft.texture import lod_from_derivatives, sample
+
+        px = np.flatnonzero(self.g_covered)
+        if not len(px):
+            return
+        tex_ids = self.g_texture[px]
+        tex = None
+        if (tex_ids >= 0).any():
+            tex = np.ones((len(px), 3))
+            for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
+                sel = np.flatnonzero(tex_ids == handle)
+                chain = self.textures[handle]
+                uv, duv = self.g_attr[px[sel], 6:8], self.g_duv[px[sel]]
+                lod = lod_from_derivatives(duv[:, 0], duv[:, 1], duv[:, 2], duv[:, 3],
+                                           chain.width, chain.height)
+                tex[sel] = sample(chain, uv[:, 0], uv[:, 1], lod)
+        attr = self.g_attr[px]
+        rgb = shade(attr[:, _POS], attr[:, _NRM], self.g_material[px], frame.camera_position,
+                    frame.lights, None)
+        if tex is not None:  # textured pixels: tex (Ka + Ke + sum D) + sum S
+            has = tex_ids >= 0
+            rgb_tex = shade(attr[has][:, _POS], attr[has][:, _NRM], self.g_material[px[has]],
+                            frame.camera_position, frame.lights, tex[has])
+            rgb[has] = rgb_tex
+        self.color[px] = rgb
+
+    def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
+        keep, q0, q1 = clip_segments(p0, p1)
+        if not len(keep):
+            return
+        w, h = self.width, self.height
+        a, za = _to_screen(q0, w, h)
+        b, zb = _to_screen(q1, w, h)
+        pix, depth, seg = rasterize_lines(a, b, za, zb, w, h)
+        np.minimum.at(self.depth, pix, depth)
+        win = np.flatnonzero(depth <= self.depth[pix])
+        owner = np.full(w * h, -1, dtype=np.int64)
+        owner[pix[win]] = win
+        win = win[owner[pix[win]] == win]
+        self.color[pix[win]] = colors[keep[seg[win]]]
+        if ids is not None:
+            self.ids[pix[win]] = ids[keep[seg[win]]]
+
+    # ------------------------------------------------------------------ read back
+
+    def read_color(self) -> np.ndarray:
+        rgb = np.clip(self.color.reshape(self.height, self.width, 3), 0.0, 1.0)
+        return np.round(rgb * 255.0).astype(np.uint8)
+
+    def read_depth(self) -> np.ndarray:
+        return self.depth.reshape(self.height, self.width).astype(np.float32)
+
+    def read_ids(self) -> np.ndarray:
+        return self.ids.reshape(self.height, self.width).copy()
+
+
+def _instance_chunks(n: int, triangles: int):
+    per = max(1, TRIANGLES_PER_CHUNK // max(triangles, 1))
+    for lo in range(0, n, per):
+        yield lo, min(n, lo + per)
+
+
+def _viewport(clip: np.ndarray, width: int, height: int):
+    """NDC [-1, 1] -> screen [0, width] x [0, height] (y down), depth [0, 1]; plus 1/w."""
+    inv_w = 1.0 / np.maximum(clip[..., 3], 1e-300)
+    ndc = clip[..., :3] * inv_w[..., None]
+    xy = np.stack([(ndc[..., 0] + 1) * 0.5 * width, (1 - ndc[..., 1]) * 0.5 * height], axis=-1)
+    return xy, (ndc[..., 2] + 1) * 0.5, inv_w
+
+
+def _to_screen(q: np.ndarray, width: int, height: int):
+    xy, z, _ = _viewport(q[:, None, :], width, height)
+    return xy[:, 0], z[:, 0]
+
+
+def _uv_derivatives(xy, inv_w, lam, uv) -> np.ndarray:
+    """d(u, v)/dx and d(u, v)/dy of perspective-correct texcoords at each fragment: (F, 4) as
+    (du/dx, dv/dx, du/dy, dv/dy).  uv = sum(l_i q_i uv_i) / sum(l_i q_i), l_i affine in x, y."""
+    from engine.backends.soft.raster import screen_area2
+
+    coeff, _ = _edge_setup(xy, screen_area2(xy))
+    q = inv_w
+    s = (lam * q).sum(axis=1)
+    value = np.einsum("fk,fkc->fc", lam * q, uv) / s[:, None]
+    out = np.empty((len(xy), 4))
+    for axis, col in ((0, 0), (1, 2)):
+        a = coeff[:, :, axis] * q  # d(l_i q_i)/d axis
+        out[:, col:col + 2] = (np.einsum("fk,fkc->fc", a, uv) - value * a.sum(axis=1)[:, None]) / s[:, None]
+    return out

@@ -1,0 +1,113 @@
+"""Triangle and line rasterization into fragments, vectorised over primitives and pixels.
+
+Conventions (engine/backends/base.py): screen x to the right, y down, pixel (i, j) covers
+[i, i+1) x [j, j+1) and is sampled at its centre (i + 0.5, j + 0.5); a triangle owns a sample on
+its edge only for its top and left edges (the top-left fill rule), so triangles sharing an edge
+never both draw it.  Depth is NDC z mapped to [0, 1], interpolated linearly in screen space (it
+is affine there); attributes use perspective-correct barycentrics (weights lambda_i / w_i).
+
+    xy : (T, 3, 2) float64 screen positions · z : (T, 3) depth · inv_w : (T, 3) 1 / clip w
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Candidate pixels (bounding-box samples) handled per pass, bounding the memory of a pass.
+MAX_CANDIDATES = 1 << 21
+
+
+class Fragments:
+    """Covered samples: pixel index (y * width + x), depth, triangle, perspective-correct
+    barycentrics (F, 3), and the screen-space barycentrics' gradients for texture LOD."""
+
+    __slots__ = ("pix", "depth", "tri", "bary", "lam")
+
+    def __init__(self, pix, depth, tri, bary, lam):
+        self.pix, self.depth, self.tri, self.bary, self.lam = pix, depth, tri, bary, lam
+
+
+def screen_area2(xy: np.ndarray) -> np.ndarray:
+    """Twice the signed area in screen coordinates (y down): negative for triangles that are
+    counter-clockwise on screen as seen by the viewer in y-up terms (front faces)."""
+    a, b, c = xy[:, 0], xy[:, 1], xy[:, 2]
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+
+
+def _edge_setup(xy: np.ndarray, area2: np.ndarray):
+    """Coefficients (T, 3, 3) of lambda_i(x, y) = A x + B y + C and the top-left flags (T, 3).
+
+    Edge i is opposite vertex i (v1->v2, v2->v0, v0->v1).  Triangles arrive with area2 < 0
+    (front-facing order; back faces drawn two-sided are reordered by the caller)."""
+    nxt = [(1, 2), (2, 0), (0, 1)]
+    coeff = np.empty((len(xy), 3, 3))
+    top_left = np.empty((len(xy), 3), dtype=bool)
+    for i, (j, k) in enumerate(nxt):
+        pa, pb = xy[:, j], xy[:, k]
+        # lambda_i = edge(pa, pb, p) / area2, edge = (pb - pa) x (p - pa)
+        coeff[:, i, 0] = -(pb[:, 1] - pa[:, 1]) / area2
+        coeff[:, i, 1] = (pb[:, 0] - pa[:, 0]) / area2
+        coeff[:, i, 2] = ((pb[:, 1] - pa[:, 1]) * pa[:, 0] - (pb[:, 0] - pa[:, 0]) * pa[:, 1]) / area2
+        dy, dx = pb[:, 1] - pa[:, 1], pb[:, 0] - pa[:, 0]
+        # y down, vertices counter-clockwise as seen on screen: a left edge runs down the
+        # screen (dy > 0) and a top edge runs horizontally to the left (dy == 0, dx < 0).
+        top_left[:, i] = (dy > 0) | ((dy == 0) & (dx < 0))
+    return coeff, top_left
+
+
+def rasterize(xy, z, inv_w, width: int, height: int):
+    """Yield Fragments for triangles already clipped to w > 0 and ordered front-facing."""
+    area2 = screen_area2(xy)
+    keep = np.flatnonzero(np.isfinite(area2) & (area2 < 0))
+    if not len(keep):
+        return
+    xy, z, inv_w, area2 = xy[keep], z[keep], inv_w[keep], area2[keep]
+    lo = np.clip(np.ceil(xy.min(axis=1) - 0.5), 0, [width, height]).astype(np.int64)
+    hi = np.clip(np.floor(xy.max(axis=1) - 0.5), -1, [width - 1, height - 1]).astype(np.int64)
+    size = np.maximum(hi - lo + 1, 0)
+    count = size[:, 0] * size[:, 1]
+    coeff, top_left = _edge_setup(xy, area2)
+    order = np.flatnonzero(count > 0)
+    bounds = np.cumsum(count[order])
+    start = 0
+    while start < len(order):  # passes of at most MAX_CANDIDATES samples (one huge one alone)
+        stop = int(np.searchsorted(bounds, (bounds[start - 1] if start else 0) + MAX_CANDIDATES,
+                                   side="right"))
+        stop = max(stop, start + 1)
+        tris = order[start:stop]
+        yield _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width)
+        start = stop
+
+
+def _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width) -> Fragments:
+    n = count[tris]
+    tri = np.repeat(tris, n)
+    local = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+    w = size[tri, 0]
+    px = lo[tri, 0] + local % w
+    py = lo[tri, 1] + local // w
+    sx, sy = px + 0.5, py + 0.5
+    c = coeff[tri]  # (F, 3, 3)
+    lam = c[:, :, 0] * sx[:, None] + c[:, :, 1] * sy[:, None] + c[:, :, 2]
+    inside = ((lam > 0) | ((lam == 0) & top_left[tri])).all(axis=1)
+    tri, lam, px, py = tri[inside], lam[inside], px[inside], py[inside]
+    depth = (lam * z[tri]).sum(axis=1)
+    pw = lam * inv_w[tri]
+    bary = pw / pw.sum(axis=1, keepdims=True)
+    return Fragments(py * width + px, depth, keep[tri], bary, lam)
+
+
+def rasterize_lines(a: np.ndarray, b: np.ndarray, za: np.ndarray, zb: np.ndarray,
+                    width: int, height: int):
+    """Pixels of screen segments a -> b (K, 2), already clipped to the view volume: one sample per
+    pixel step along the major axis (a DDA).  Returns (pix, depth, segment)."""
+    d = b - a
+    steps = np.ceil(np.abs(d).max(axis=1)).astype(np.int64) + 1
+    seg = np.repeat(np.arange(len(a)), steps)
+    k = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
+    t = k / np.maximum(steps[seg] - 1, 1)
+    p = a[seg] + d[seg] * t[:, None]
+    px, py = np.floor(p[:, 0]).astype(np.int64), np.floor(p[:, 1]).astype(np.int64)
+    depth = za[seg] + (zb[seg] - za[seg]) * t
+    ok = (px >= 0) & (px < width) & (py >= 0) & (py < height) & (depth >= 0) & (depth <= 1)
+    return py[ok] * width + px[ok], depth[ok], seg[ok]

@@ -1,0 +1,60 @@
+"""Fragment shading: the lighting equations of SEED_FEATURES.md section 4.6, over arrays.
+
+Per light, with N the unit normal, V the unit direction to the camera and L the unit direction
+to the light (a directional light's XML direction points towards the light; a point or spot
+light's L is normalize(position - fragment)):
+
+    D = Kd max(N.L, 0)
+    S = Ks max(V.R, 0)^shininess, R = reflect(-L, N), only where N.L > 0 and shininess > 0
+    a spot lights a fragment only where dot(L, -spot_direction) > cos(cutoff) (a hard edge)
+
+and, with the ambient added once (global ambient 1, lights white, no attenuation):
+
+    untextured: Ka + Ke + sum D + sum S
+    textured:   tex.rgb (Ka + Ke + sum D) + sum S
+
+Values are not clamped here; the framebuffer write clamps to [0, 1].  With no lights only
+Ka + Ke is computed (no lighting work).
+
+    pos, normal : (P, 3) float64 · material : (P, 13) float64 · returns rgb (P, 3)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.frame import LightData
+from engine.core.normals import normalize
+
+
+def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.ndarray:
+    kd, ka, ks, ke = material[:, 0:3], material[:, 3:6], material[:, 6:9], material[:, 9:12]
+    shininess = material[:, 12]
+    base = ka + ke
+    if not len(lights):
+        return base * tex_rgb if tex_rgb is not None else base.copy()
+    n, _ = normalize(normal, fallback=(0.0, 0.0, 0.0))
+    v, _ = normalize(camera - pos, fallback=(0.0, 0.0, 0.0))
+    diffuse = np.zeros_like(pos)
+    specular = np.zeros_like(pos)
+    shiny = shininess > 0
+    for kind, lpos, ldir, cos_cut in zip(lights.kind.tolist(), lights.position,
+                                         lights.direction, lights.cos_cutoff.tolist()):
+        if kind == 0:
+            l = np.broadcast_to(ldir, pos.shape)
+            lit = np.ones(len(pos), dtype=bool)
+        else:
+            l, _ = normalize(lpos - pos, fallback=(0.0, 0.0, 0.0))
+            lit = (l @ -ldir > cos_cut) if kind == 2 else np.ones(len(pos), dtype=bool)
+        ndl = np.einsum("ij,ij->i", n, l)
+        on = lit & (ndl > 0)
+        diffuse += kd * np.where(on, ndl, 0.0)[:, None]
+        spec_on = on & shiny
+        if spec_on.any():
+            r = 2 * ndl[:, None] * n - l  # reflect(-L, N)
+            vr = np.maximum(np.einsum("ij,ij->i", v, r), 0.0)
+            power = np.where(spec_on, vr ** np.where(spec_on, shininess, 1.0), 0.0)
+            specular += ks * power[:, None]
+    if tex_rgb is not None:
+        return tex_rgb * (base + diffuse) + specular
+    return base + diffuse + specular

@@ -1,0 +1,298 @@
+"""OpenGL-equivalent texture sampling in numpy, vectorised over fragments.
+
+What the OpenGL backend asks of GL, done here on the CPU:
+
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, image)
+    glGenerateMipmap(GL_TEXTURE_2D)
+    GL_TEXTURE_WRAP_S = GL_TEXTURE_WRAP_T = GL_REPEAT
+    GL_TEXTURE_MAG_FILTER = GL_LINEAR
+    GL_TEXTURE_MIN_FILTER = GL_LINEAR_MIPMAP_LINEAR
+
+Orientation
+    Images come from ``TextureStore.images`` (engine/ecs/stores.py): (height, width, 4) uint8 RGBA
+    stored **bottom row first**, so texel (i, j) -- column i, row j -- is ``image[j, i]``, with
+    s = (i + 0.5) / width at its centre and t = (j + 0.5) / height; t = 0 is the image bottom, as
+    in GL.  Alpha is dropped (GL_RGB internal format): every sample is RGB in [0, 1].
+
+Mipmaps (``MipChain``)
+    Level 0 is the image as float32 RGB / 255.  Level k+1 has size
+    ``max(1, floor(w_k / 2)) x max(1, floor(h_k / 2))`` (the GL rule, §8.14.3 of GL 4.5), down
+    to 1x1.  Each level-(k+1) texel is the **area average** of the level-k texels its footprint
+    covers, computed separably (x, then y): destination texel i of a size-n -> size-m axis covers
+    the source interval [i * n / m, (i + 1) * n / m), and every source texel is weighted by its
+    overlap with that interval (the weights, exact rationals with denominator n, sum to 1).  For
+    an even size this is exactly the 2x2 box filter (weights 1/2, 1/2); for an odd size it is a
+    3-tap filter, e.g. 5 -> 2 uses (1, 1, 0.5)/2.5 and (0.5, 1, 1)/2.5, and 3 -> 1 averages all
+    three; an axis already of size 1 is copied.  glGenerateMipmap leaves the filter to the
+    implementation (the spec only recommends a box filter), so drivers may differ on odd sizes
+    (Mesa, for instance, drops the last odd row/column); on power-of-two sizes they all agree.
+    Levels stay float32 and are not re-quantised to 8 bits between levels, so they can differ
+    from a driver's by about half a step of 1/255 per level.
+
+Sampling (``sample``)
+    GL_REPEAT on both axes (the coordinate's fractional part, and texel indices taken modulo the
+    level size); bilinear filtering with texel centres at (i + 0.5) / w:
+        x = frac(s) * w - 0.5,  i0 = floor(x),  a = x - i0,  i1 = i0 + 1   (both mod w)
+    and the same on t; the result is (1-a)(1-b) T[i0,j0] + a(1-b) T[i1,j0] + (1-a)b T[i0,j1]
+    + ab T[i1,j1].  With lambda = lod: lambda <= 0 magnifies (GL_LINEAR on level 0); lambda > 0
+    minifies with GL_LINEAR_MIPMAP_LINEAR: bilinear in levels d1 = floor(lambda) and d2 = d1 + 1,
+    blended (1 - frac(lambda)) * c1 + frac(lambda) * c2; lambda >= q (the last level) uses
+    level q alone.  The blend weights are exact at the ends: a texel centre returns that texel
+    exactly, and an integer lambda returns that level's bilinear result exactly.
+    Non-finite input: NaN or +-inf in s, t or lambda is replaced by 0 before anything else, so
+    it never raises and never yields NaN.
+
+Level of detail (``lod_from_derivatives``)
+    GL 4.5 §8.14.1, eq. 8.7/8.9, with u = s * w, v = t * h (texel units):
+        rho = max( sqrt((du/dx)^2 + (dv/dx)^2), sqrt((du/dy)^2 + (dv/dy)^2) )
+        lambda = log2(rho)
+    clamped to [-1000, 1000] (GL's default TEXTURE_MIN_LOD / MAX_LOD), so a zero footprint gives
+    -1000 (magnification) rather than -inf; NaN derivatives give 0.  A texture of 256 texels
+    spread over 64 pixels has ds/dx = 1/64, so rho = 4 and lambda = 2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["MipChain", "sample", "sample_planar", "sample_level", "lod_from_derivatives", "mip_sizes"]
+
+
+def mip_sizes(width: int, height: int) -> list[tuple[int, int]]:
+    """The (width, height) of every level, level 0 first, down to 1x1 (GL's floor(size/2) rule)."""
+    if width < 1 or height < 1:
+        raise ValueError(f"texture size must be positive, got {width}x{height}")
+    sizes = [(int(width), int(height))]
+    while sizes[-1] != (1, 1):
+        w, h = sizes[-1]
+        sizes.append((max(1, w // 2), max(1, h // 2)))
+    return sizes
+
+
+def _reduce_axis0(img: np.ndarray) -> np.ndarray:
+    """Area-average axis 0 of ``img`` from n to max(1, n // 2) (see the module docstring)."""
+    n = img.shape[0]
+    m = max(1, n // 2)
+    if m == n:
+        return img.copy()
+    if n == 2 * m:  # even: the plain 2x2 box filter along this axis
+        return (img[0::2] + img[1::2]) * np.float32(0.5)
+    # Work in units of 1/m of a source texel: dst texel i covers [i*n, (i+1)*n),
+    # source texel j covers [j*m, (j+1)*m); the overlap over n is the weight.
+    i = np.arange(m, dtype=np.int64)
+    lo, hi = i * n, (i + 1) * n
+    j0 = lo // m
+    taps = int(((hi - 1) // m - j0).max()) + 1
+    out = np.zeros((m,) + img.shape[1:], dtype=np.float64)
+    for k in range(taps):
+        j = j0 + k
+        overlap = np.minimum(hi, (j + 1) * m) - np.maximum(lo, j * m)
+        w = np.clip(overlap, 0, None) / n
+        j = np.minimum(j, n - 1)  # out-of-range taps carry zero weight
+        out += w.reshape((m,) + (1,) * (img.ndim - 1)) * img[j]
+    return out.astype(np.float32)
+
+
+class MipChain:
+    """A texture's mip chain, built once from its (height, width, 4|3) uint8 image.
+
+    ``levels[k]`` is an (h_k, w_k, 3) float32 RGB array in [0, 1], bottom row first;
+    ``sizes[k]`` is (w_k, h_k).
+
+    For sampling, every level is also stored in one planar (3, texels) float32 ``atlas`` (one
+    contiguous row per channel, so the per-sample arithmetic runs on long contiguous arrays) with
+    a one-texel GL_REPEAT border on all four sides: level k occupies an (h_k + 2) x (w_k + 2)
+    block starting at column ``offsets[k]``, where padded texel (ii, jj) holds level texel
+    ((ii - 1) mod w_k, (jj - 1) mod h_k).  A bilinear footprint
+    then never needs an index wrap: its four texels are ``base``, ``base + 1``, ``base + pitch``
+    and ``base + pitch + 1`` with ``pitch = w_k + 2``.
+    """
+
+    def __init__(self, image: np.ndarray):
+        image = np.asarray(image)
+        if image.ndim != 3 or image.shape[2] not in (3, 4):
+            raise ValueError(f"expected an (H, W, 4) or (H, W, 3) image, got shape {image.shape}")
+        h, w = image.shape[:2]
+        self.sizes = mip_sizes(w, h)
+        if image.dtype == np.uint8:
+            level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
+        else:  # already-normalised float images are accepted as-is
+            level = np.ascontiguousarray(image[..., :3], dtype=np.float32)
+        self.levels = [level]
+        for lw, lh in self.sizes[1:]:
+            prev = self.levels[-1]
+            nxt = _reduce_axis0(prev)                                        # rows (t)
+            nxt = _reduce_axis0(nxt.transpose(1, 0, 2)).transpose(1, 0, 2)  # columns (s)
+            nxt = np.ascontiguousarray(nxt)
+            assert nxt.shape[:2] == (lh, lw)
+            self.levels.append(nxt)
+
+        counts = [(lw + 2) * (lh + 2) for lw, lh in self.sizes]
+        self.offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        self.atlas = np.empty((3, sum(counts)), dtype=np.float32)
+        for off, lvl, n in zip(self.offsets, self.levels, counts):
+            padded = np.pad(lvl, ((1, 1), (1, 1), (0, 0)), mode="wrap")
+            self.atlas[:, off:off + n] = padded.reshape(-1, 3).T
+        self.widths = np.array([s[0] for s in self.sizes], dtype=np.intp)
+        self.heights = np.array([s[1] for s in self.sizes], dtype=np.intp)
+        self.pitches = self.widths + 2
+        self._widths_f = self.widths.astype(np.float32)
+        self._heights_f = self.heights.astype(np.float32)
+
+    @property
+    def width(self) -> int:
+        return self.sizes[0][0]
+
+    @property
+    def height(self) -> int:
+        return self.sizes[0][1]
+
+    @property
+    def num_levels(self) -> int:
+        return len(self.sizes)
+
+    def __repr__(self) -> str:
+        return f"MipChain({self.width}x{self.height}, {self.num_levels} levels)"
+
+
+def _finite(x) -> np.ndarray:
+    """``x`` as a 1-D float array with NaN and +-inf replaced by 0."""
+    x = np.asarray(x)
+    if x.dtype.kind != "f":
+        x = x.astype(np.float64)
+    x = np.ravel(x)
+    bad = ~np.isfinite(x)
+    if bad.any():
+        x = np.where(bad, x.dtype.type(0), x)
+    return x
+
+
+def _wrap_coord(u: np.ndarray) -> np.ndarray:
+    """frac(u) in [0, 1] as float32 (GL_REPEAT).  The float32 cast may round a value just below
+    1 up to exactly 1.0; the atlas border makes that sample the same as at 0."""
+    return (u - np.floor(u)).astype(np.float32, copy=False)
+
+
+def _footprint(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level):
+    """Bilinear footprint in ``level`` (an int, or an (N,) intp array) at wrapped coordinates
+    fu, fv in [0, 1]: (base atlas row of the lower-left texel, row pitch, a, b) where a, b are the
+    (N,) float32 weights of the right column and the top row."""
+    if np.ndim(level) == 0:
+        wf = np.float32(chain._widths_f[level])
+        hf = np.float32(chain._heights_f[level])
+        pitch = np.intp(chain.pitches[level])
+        off = np.intp(chain.offsets[level])
+    else:
+        wf = chain._widths_f[level]
+        hf = chain._heights_f[level]
+        pitch = chain.pitches[level]
+        off = chain.offsets[level]
+    # Texel centres at (i + 0.5) / w: x = s*w - 0.5, shifted by the one-texel border to
+    # s*w + 0.5 in [0.5, w + 0.5], so floor(x) in [0, w] and floor(x) + 1 <= w + 1: in the block.
+    half = np.float32(0.5)
+    x = fu * wf
+    x += half
+    y = fv * hf
+    y += half
+    xi = x.astype(np.intp)  # truncation == floor, x > 0
+    yi = y.astype(np.intp)
+    x -= xi
+    y -= yi
+    base = yi * pitch
+    base += xi
+    base += off
+    return base, pitch, x, y
+
+
+def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, scale=None,
+              out: np.ndarray | None = None) -> np.ndarray:
+    """Bilinear GL_REPEAT lookup in ``level`` at wrapped coordinates, optionally multiplied by
+    the (N,) ``scale``; returns planar (3, N) float32, or adds into ``out`` when given."""
+    base, pitch, a, b = _footprint(chain, fu, fv, level)
+    one = np.float32(1.0)
+    a1 = one - a
+    b1 = one - b
+    if scale is not None:
+        b *= scale
+        b1 *= scale
+    atlas = chain.atlas
+    tap = np.empty((3, base.shape[0]), dtype=np.float32)
+    if out is None:
+        out = np.zeros_like(tap)
+    # (1-a) T0 + a T1 weights: exact at a = 0 and a = 1 (a texel centre returns the texel).
+    # Taps: lower-left at base, lower-right base + 1, upper-left base + pitch, upper-right + 1.
+    for step, weight in ((None, a1 * b1), (1, a * b1), (pitch - 1, a1 * b), (1, a * b)):
+        if step is not None:
+            base += step
+        np.take(atlas, base, axis=1, out=tap)
+        tap *= weight
+        out += tap
+    return out
+
+
+def _to_rows(planar: np.ndarray) -> np.ndarray:
+    """(3, N) planar -> contiguous (N, 3)."""
+    return np.ascontiguousarray(planar.T)
+
+
+def sample_level(chain: MipChain, u, v, level: int) -> np.ndarray:
+    """Bilinear GL_REPEAT sample of one mip level at (u, v); (N, 3) float32."""
+    if not 0 <= level < chain.num_levels:
+        raise IndexError(f"level {level} out of range for {chain!r}")
+    fu, fv = np.broadcast_arrays(_wrap_coord(_finite(u)), _wrap_coord(_finite(v)))
+    return _to_rows(_bilinear(chain, fu, fv, int(level)))
+
+
+def sample(chain: MipChain, u, v, lod) -> np.ndarray:
+    """GL-equivalent sample of ``chain`` at texture coordinates (u, v) with level of detail
+    ``lod`` (all (N,) arrays, or scalars that broadcast); returns (N, 3) float32 RGB.
+
+    lod <= 0: GL_LINEAR magnification on level 0.  lod > 0: GL_LINEAR_MIPMAP_LINEAR, bilinear
+    in levels floor(lod) and floor(lod) + 1 blended by frac(lod), clamped at the last level.
+    GL_REPEAT on both axes.  NaN/inf in any input count as 0.
+    """
+    return _to_rows(sample_planar(chain, u, v, lod))
+
+
+def sample_planar(chain: MipChain, u, v, lod) -> np.ndarray:
+    """``sample`` returning planar (3, N) float32 (R, G, B rows), skipping the final transpose
+    copy for callers that work per channel."""
+    fu, fv, lam = np.broadcast_arrays(_wrap_coord(_finite(u)), _wrap_coord(_finite(v)),
+                                      _finite(lod))
+    if fu.size == 0:
+        return np.zeros((3, 0), dtype=np.float32)
+    last = chain.num_levels - 1
+    lam = np.clip(lam, 0.0, float(last)).astype(np.float32, copy=False)
+
+    if last == 0 or not (lam > 0).any():
+        # Pure magnification (or a 1x1 texture): level 0 only.
+        return _bilinear(chain, fu, fv, 0)
+
+    d1 = lam.astype(np.intp)  # floor: lam >= 0
+    f = lam - d1.astype(np.float32)
+    d2 = np.minimum(d1 + 1, last)
+    # (1-f) c1 + f c2 with the blend folded into the bilinear weights; exact at f = 0 (integer
+    # lod, every lod <= 0 and every lod >= the last level).
+    out = _bilinear(chain, fu, fv, d1, np.float32(1.0) - f)
+    return _bilinear(chain, fu, fv, d2, f, out=out)
+
+
+def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width: int, height: int) -> np.ndarray:
+    """GL's level of detail lambda (GL 4.5 §8.14.1) from the screen-space derivatives of the
+    normalised texture coordinates (s, t) and the level-0 size; (N,) float32.
+
+        rho    = max(sqrt((ds/dx * W)^2 + (dt/dx * H)^2), sqrt((ds/dy * W)^2 + (dt/dy * H)^2))
+        lambda = log2(rho), clamped to [-1000, 1000]; NaN -> 0
+    """
+    W = float(width)
+    H = float(height)
+    dudx, dvdx, dudy, dvdy = np.broadcast_arrays(*(np.ravel(np.asarray(d, dtype=np.float64))
+                                                   for d in (dudx, dvdx, dudy, dvdy)))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        rx = np.hypot(dudx * W, dvdx * H)
+        ry = np.hypot(dudy * W, dvdy * H)
+        rho = np.fmax(rx, ry)  # fmax: a NaN on one axis does not hide the other
+        lam = np.log2(np.maximum(rho, 1e-300))
+    lam = np.clip(lam, -1000.0, 1000.0)
+    lam = np.where(np.isnan(lam), 0.0, lam)
+    return lam.astype(np.float32)

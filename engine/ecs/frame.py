@@ -1,0 +1,169 @@
+"""Scene -> FrameData: the visible models batched by (mesh, texture), the lights, the overlays.
+
+Runs after ``Scene.update(t)``: it reads the culling result and the world matrices and makes no
+esper queries per frame (lights and curve geometry are collected once per scene and cached).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.curves import CurveSet
+from engine.core.frame import Batch, FrameData, LightData, Lines, RenderOptions
+from engine.core.steps import CurveTranslate, is_timed
+from engine.core.transforms import static_step_matrix
+
+AXIS_LENGTH = 100_000.0
+CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white
+BOUNDS_COLOR = (1.0, 0.0, 0.0)
+NORMALS_COLOR = (0.0, 0.0, 1.0)
+SAMPLES_PER_SEGMENT = 32
+_KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
+
+
+def axes_lines() -> Lines:
+    """X red, Y green, Z blue, from -100000 to 100000."""
+    pts = np.zeros((6, 3))
+    for k in range(3):
+        pts[2 * k, k], pts[2 * k + 1, k] = -AXIS_LENGTH, AXIS_LENGTH
+    return Lines(pts, np.eye(3))
+
+
+class _CurveOverlay:
+    """Every Catmull-Rom path, sampled once in the frame it is defined in: the parent's world
+    matrix times the static steps that precede it in its <transform> (the original drew it with
+    the parent's matrix only, losing a preceding rotate or scale)."""
+
+    def __init__(self, scene):
+        arrays = scene.arrays
+        loops, periods, rows, prefixes = [], [], [], []
+        for row, steps in enumerate(arrays.steps):
+            prefix = np.eye(4)
+            for step in steps:
+                if isinstance(step, CurveTranslate):
+                    loops.append(step.points)
+                    periods.append(step.period)
+                    rows.append(row)
+                    prefixes.append(prefix.copy())
+                    break  # after the first path the frame itself moves; only that one is drawn
+                if is_timed(step):
+                    break
+                prefix = prefix @ static_step_matrix(step)
+        self.rows = np.array(rows, dtype=np.int64)
+        self.prefix = np.array(prefixes).reshape(-1, 4, 4)
+        if loops:
+            curves = CurveSet(loops, periods)
+            n = curves.counts * SAMPLES_PER_SEGMENT
+            which = np.repeat(np.arange(len(loops)), n)
+            phase = np.concatenate([np.arange(k) / k for k in n])
+            self.samples = curves.evaluate_at(which, phase)[0]          # (S, 3) local
+            self.owner = which
+            nxt = np.arange(len(which)) + 1
+            ends = np.cumsum(n) - 1
+            nxt[ends] = ends - n + 1                                     # close each loop
+            self.next = nxt
+        else:
+            self.samples = np.zeros((0, 3))
+
+    def lines(self, arrays) -> Lines:
+        if not len(self.samples):
+            return Lines()
+        parent = arrays.parent[self.rows]
+        frames = np.where((parent >= 0)[:, None, None], arrays.world[np.maximum(parent, 0)],
+                          np.eye(4)) @ self.prefix
+        m = frames[self.owner]
+        world = np.einsum("nij,nj->ni", m[:, :3, :3], self.samples) + m[:, :3, 3]
+        pts = np.empty((2 * len(world), 3))
+        pts[0::2], pts[1::2] = world, world[self.next]
+        return Lines(pts, np.tile(CURVE_COLOR, (len(world), 1)))
+
+
+def _sphere_lines(spheres: np.ndarray, segments: int = 24) -> Lines:
+    """Three great circles per sphere (cx, cy, cz, r) rows."""
+    if not len(spheres):
+        return Lines()
+    a = np.arange(segments + 1) * 2 * np.pi / segments
+    c, s = np.cos(a), np.sin(a)
+    z = np.zeros_like(a)
+    rings = np.stack([np.stack([c, s, z], 1), np.stack([c, z, s], 1), np.stack([z, c, s], 1)])
+    start, end = rings[:, :-1].reshape(-1, 3), rings[:, 1:].reshape(-1, 3)
+    pts = np.empty((len(spheres), 2 * len(start), 3))
+    pts[:, 0::2] = spheres[:, None, :3] + spheres[:, 3, None, None] * start
+    pts[:, 1::2] = spheres[:, None, :3] + spheres[:, 3, None, None] * end
+    return Lines(pts.reshape(-1, 3), np.tile(BOUNDS_COLOR, (len(spheres) * len(start), 1)))
+
+
+def _normal_lines(scene, visible: np.ndarray) -> Lines:
+    parts = []
+    arrays = scene.arrays
+    for i in visible.tolist():
+        mesh = scene.meshes.meshes[int(arrays.model_mesh[i])]
+        if mesh.normals is None:
+            continue
+        m = arrays.world[arrays.model_group[i]]
+        base = mesh.positions @ m[:3, :3].T + m[:3, 3]
+        tip = (mesh.positions + mesh.normals) @ m[:3, :3].T + m[:3, 3]
+        pts = np.empty((2 * len(base), 3))
+        pts[0::2], pts[1::2] = base, tip
+        parts.append(Lines(pts, np.tile(NORMALS_COLOR, (len(base), 1))))
+    return Lines.concatenate(parts)
+
+
+def light_data(scene) -> LightData:
+    lights = scene.lights()
+    if not lights:
+        return LightData()
+    direction = np.array([l.direction for l in lights], dtype=np.float64).reshape(-1, 3)
+    norm = np.linalg.norm(direction, axis=1, keepdims=True)
+    return LightData(
+        kind=np.array([_KIND_CODE[l.kind] for l in lights], dtype=np.int64),
+        position=np.array([l.position for l in lights], dtype=np.float64).reshape(-1, 3),
+        direction=direction / np.where(norm > 0, norm, 1.0),
+        cos_cutoff=np.cos(np.radians([l.cutoff_deg for l in lights])),
+    )
+
+
+def build_frame(scene, width: int, height: int, options: RenderOptions | None = None) -> FrameData:
+    """The FrameData of the scene's current state (call ``scene.update(t)`` first)."""
+    options = options or RenderOptions()
+    cache = scene.__dict__.setdefault("_frame_cache", {})
+    if "lights" not in cache:
+        cache["lights"] = light_data(scene)
+    lights = cache["lights"]
+    filled = options.polygon == "fill" or (options.polygon == "auto" and len(lights) > 0)
+
+    arrays = scene.arrays
+    visible = scene.visible_models()
+    mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
+    order = np.lexsort((tex, mesh))
+    visible, mesh, tex = visible[order], mesh[order], tex[order]
+    cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1
+    batches = []
+    for run in np.split(np.arange(len(visible)), cuts) if len(visible) else []:
+        models = visible[run]
+        batches.append(Batch(int(mesh[run[0]]), int(tex[run[0]]),
+                             arrays.world[arrays.model_group[models]],
+                             scene.materials[models],
+                             arrays.model_entity[models].astype(np.uint32)))
+
+    overlays = []
+    if options.axes:
+        overlays.append(axes_lines())
+    if options.curves:
+        if "curves" not in cache:
+            cache["curves"] = _CurveOverlay(scene)
+        overlays.append(cache["curves"].lines(arrays))
+    if options.bounds:
+        n_groups = len(arrays.entity)
+        overlays.append(_sphere_lines(arrays.spheres[n_groups + visible]))
+    if options.normals:
+        overlays.append(_normal_lines(scene, visible))
+
+    aspect = width / height
+    return FrameData(
+        width=width, height=height, view=scene.view_matrix(),
+        projection=scene.projection_matrix(aspect),
+        camera_position=np.asarray(scene.camera.position, np.float64),
+        lights=lights, batches=batches, lines=Lines.concatenate(overlays),
+        filled=filled, lit=filled, cull_back=options.cull_back,
+    )

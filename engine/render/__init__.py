@@ -1,0 +1,1 @@
+"""Rendering helpers that are independent of any backend (image metrics for validation)."""

@@ -1,0 +1,60 @@
+"""Rendering a Scene to an image, headless: ``render(scene, t, size, options, backend)``.
+
+The backend instance is kept on the scene per (name, size), so meshes and textures are uploaded
+once however many frames are rendered.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from engine.core.frame import RenderOptions
+from engine.ecs.frame import build_frame
+from engine.io.atomic import atomic_output
+
+
+def backend_for(scene, name: str, width: int, height: int):
+    """The scene's backend instance for (name, size), created and given the resources once."""
+    from engine.backends import choose
+
+    cache = scene.__dict__.setdefault("_backends", {})
+    key = (name, width, height)
+    if key not in cache:
+        cls, _ = choose(name)
+        backend = cls(width, height)
+        backend.upload(scene.meshes.meshes, scene.textures.images)
+        cache[key] = backend
+    return cache[key]
+
+
+def render(scene, t: float = 0.0, size: tuple[int, int] | None = None,
+           options: RenderOptions | None = None, backend: str = "soft"):
+    """The scene at time t as an (height, width, 3) uint8 RGB array, top row first.
+
+    Returns the backend too, so callers can read its depth and id buffers:
+    ``image, backend = render(scene, 2.0)``.
+    """
+    width, height = size or scene.window
+    scene.aspect = width / height
+    scene.update(t)
+    frame = build_frame(scene, width, height, options)
+    target = backend_for(scene, backend, width, height)
+    target.draw(frame)
+    return target.read_color(), target
+
+
+def to_image(rgb: np.ndarray):
+    """A PIL image of an (h, w, 3) uint8 array."""
+    from PIL import Image
+
+    return Image.fromarray(np.ascontiguousarray(rgb), "RGB")
+
+
+def save_image(rgb: np.ndarray, path: str | os.PathLike) -> None:
+    """Write a PNG (or any format Pillow knows by the suffix) atomically."""
+    fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").upper() or "PNG"
+    fmt = {"JPG": "JPEG"}.get(fmt, fmt)
+    with atomic_output(path) as out:
+        to_image(rgb).save(out, format=fmt)
