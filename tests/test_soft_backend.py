@@ -1,0 +1,183 @@
+"""The soft rasterizer on tiny framebuffers: coverage rules, clipping, depth, culling, lines,
+ids, and the lighting equations' test vectors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from engine.backends.soft import SoftBackend
+from engine.backends.soft.raster import rasterize
+from engine.backends.soft.shading import shade
+from engine.core.camera import look_at, perspective
+from engine.core.frame import Batch, FrameData, LightData, Lines
+from engine.core.mesh import MeshData
+
+RED, GREEN = (1.0, 0, 0), (0, 1.0, 0)
+
+
+def material(emissive=(0, 0, 0), diffuse=(0, 0, 0), ambient=(0, 0, 0), specular=(0, 0, 0), shininess=0):
+    return np.array([*diffuse, *ambient, *specular, *emissive, shininess], dtype=np.float64)
+
+
+def quad(z=0.0, size=1.0) -> MeshData:
+    """A square in the plane at depth z facing +Z (towards a camera on +Z)."""
+    p = np.array([[-size, -size, z], [size, -size, z], [size, size, z], [-size, size, z]])
+    return MeshData(p, [[0, 1, 2], [0, 2, 3]], normals=np.tile([0, 0, 1.0], (4, 1)),
+                    texcoords=np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]))
+
+
+def frame(batches, w=8, h=8, lines=None, filled=True, cull=True, eye=(0, 0, 5.0), lights=None):
+    return FrameData(w, h, look_at(eye, (0, 0, 0)), perspective(60, w / h, 0.5, 100),
+                     np.asarray(eye, float), lights or LightData(), batches, lines or Lines(),
+                     filled=filled, lit=filled, cull_back=cull)
+
+
+def draw(meshes, batches, **kw):
+    b = SoftBackend(kw.get("w", 8), kw.get("h", 8))
+    b.upload(meshes, [])
+    b.draw(frame(batches, **kw))
+    return b
+
+
+def batch(mesh, mat, ids=1, model=None):
+    return Batch(mesh, -1, (model if model is not None else np.eye(4))[None], mat[None],
+                 np.array([ids], np.uint32))
+
+
+def test_top_left_rule_covers_every_sample_exactly_once():
+    # a 4x4 screen split into two triangles along the diagonal, vertices on pixel corners
+    xy = np.array([[[0, 0], [0, 4], [4, 4]], [[0, 0], [4, 4], [4, 0]]], dtype=float)
+    z = np.zeros((2, 3))
+    inv_w = np.ones((2, 3))
+    pix = np.concatenate([f.pix for f in rasterize(xy, z, inv_w, 4, 4)])
+    assert np.array_equal(np.bincount(pix, minlength=16), np.ones(16, int))
+
+
+def test_fan_of_triangles_has_no_gaps_or_double_coverage():
+    rng = np.random.default_rng(3)
+    centre = np.array([8.3, 7.9])
+    a = np.sort(rng.uniform(0, 2 * np.pi, 12))
+    ring = centre + 20 * np.stack([np.cos(a), np.sin(a)], 1)
+    tris = np.array([[centre, ring[(i + 1) % 12], ring[i]] for i in range(12)])
+    pix = np.concatenate([f.pix for f in rasterize(tris, np.zeros((12, 3)), np.ones((12, 3)), 16, 16)])
+    assert np.array_equal(np.bincount(pix, minlength=256), np.ones(256, int))
+
+
+def test_filled_quad_depth_test_and_emissive_colour():
+    near, far = quad(1.0, 0.5), quad(0.0, 4.0)
+    for order in ((0, 1), (1, 0)):  # draw order does not matter
+        meshes = [near, far]
+        b = draw(meshes, [batch(i, material(emissive=(RED, GREEN)[i]), ids=10 + i) for i in order])
+        img = b.read_color()
+        assert tuple(img[4, 4]) == (255, 0, 0) and tuple(img[0, 0]) == (0, 255, 0)
+        assert b.read_ids()[4, 4] == 10 and b.read_ids()[0, 0] == 11
+        assert b.read_depth()[4, 4] < b.read_depth()[0, 0] < 1.0
+
+
+def test_back_faces_are_culled_unless_told_otherwise():
+    flipped = np.diag([-1.0, 1, 1, 1])  # mirror: the quad now winds clockwise on screen
+    b = draw([quad()], [batch(0, material(emissive=RED), model=flipped)])
+    assert b.read_color().max() == 0
+    b = draw([quad()], [batch(0, material(emissive=RED), model=flipped)], cull=False)
+    assert tuple(b.read_color()[4, 4]) == (255, 0, 0)
+
+
+def test_geometry_behind_the_camera_and_across_the_near_plane():
+    behind = quad(10.0, 1.0)  # camera at z = 5 looking at -Z: z = 10 is behind it
+    b = draw([behind], [batch(0, material(emissive=RED))])
+    assert b.read_color().max() == 0
+    # a floor reaching from in front of the camera to behind it: clipped, drawn below the centre
+    floor = MeshData(np.array([[-50, -1, -50], [50, -1, -50], [50, -1, 50], [-50, -1, 50.0]]),
+                     [[0, 2, 1], [0, 3, 2]], normals=np.tile([0, 1.0, 0], (4, 1)))
+    b = draw([floor], [batch(0, material(emissive=RED))], w=16, h=16)
+    img = b.read_color()
+    assert img[12:, :, 0].min() == 255 and img[:7, :, 0].max() == 0  # ground below the horizon
+
+
+def test_lines_are_depth_tested_and_huge_axes_are_clipped():
+    axes = Lines(np.array([[-1e5, 0, 0], [1e5, 0, 0]]), np.array([[0, 0, 1.0]]))
+    b = draw([quad(1.0, 0.5)], [batch(0, material(emissive=RED))], lines=axes, w=9, h=9)
+    img = b.read_color()
+    assert tuple(img[4, 4]) == (255, 0, 0)         # the quad in front hides the axis there
+    assert tuple(img[4, 0]) == (0, 0, 255)         # the axis shows beside it
+    assert img[:4, 0].max() == 0 and img[5:, 0].max() == 0
+
+
+def test_wireframe_draws_white_edges_of_front_faces_only():
+    b = draw([quad(0.0, 1.0)], [batch(0, material(emissive=RED), ids=7)], filled=False, w=17, h=17,
+             eye=(0, 0, 2.0))
+    img = b.read_color()
+    assert set(map(tuple, img.reshape(-1, 3))) <= {(0, 0, 0), (255, 255, 255)}
+    on = (img == 255).all(axis=2)
+    assert on.sum() > 40 and not on[8, 4] and not on[4, 8]  # edges, not a filled square
+    i = np.arange(4, 13)
+    assert on[16 - i, i].all()  # the shared diagonal, bottom-left to top-right on screen
+    assert b.read_ids()[on].min() == 7
+
+
+# --------------------------------------------------------------------------- shading vectors
+
+
+N_UP = np.array([[0.0, 1.0, 0.0]])
+ORIGIN = np.zeros((1, 3))
+
+
+def lights(*specs) -> LightData:
+    kinds, pos, dirs, cos = [], [], [], []
+    for kind, p, d, cutoff in specs:
+        kinds.append(kind)
+        pos.append(p)
+        dirs.append(np.asarray(d, float) / np.linalg.norm(d))
+        cos.append(np.cos(np.radians(cutoff)))
+    return LightData(np.array(kinds), np.array(pos, float), np.array(dirs), np.array(cos))
+
+
+MAT = np.array([[0.8, 0.6, 0.4, 0.2, 0.2, 0.2, 1, 1, 1, 0.05, 0, 0, 16.0]])
+
+
+def test_directional_diffuse_and_ambient_once():
+    rgb = shade(ORIGIN, N_UP, MAT, np.array([0, 10, 0.0]),
+                lights((0, (0, 0, 0), (0, 1, 1), 0), (0, (0, 0, 0), (0, 1, -1), 0)))
+    cos45 = np.sqrt(0.5)
+    expected = MAT[0, 3:6] + MAT[0, 9:12] + 2 * MAT[0, 0:3] * cos45
+    # specular: V = +Y, R = reflect(-L, N) makes 45 degrees with V: (cos 45)^16 per light
+    expected = expected + 2 * cos45**16
+    assert np.allclose(rgb[0], expected)
+
+
+def test_no_specular_without_shininess_and_none_from_behind():
+    mat = MAT.copy()
+    mat[0, 12] = 0
+    rgb = shade(ORIGIN, N_UP, mat, np.array([0, 10, 0.0]), lights((0, (0, 0, 0), (0, 1, 0), 0)))
+    assert np.allclose(rgb[0], mat[0, 3:6] + mat[0, 9:12] + mat[0, 0:3])
+    below = shade(ORIGIN, N_UP, MAT, np.array([0, 10, 0.0]), lights((0, (0, 0, 0), (0, -1, 0), 0)))
+    assert np.allclose(below[0], MAT[0, 3:6] + MAT[0, 9:12])
+
+
+def test_point_and_spot_lights():
+    pos = np.array([[0, 0, 0.0], [3, 0, 0.0]])
+    n = np.tile(N_UP, (2, 1))
+    mat = np.tile(MAT, (2, 1))
+    mat[:, 6:9] = 0
+    spot = lights((2, (0, 5, 0), (0, -1, 0), 20))  # cone of 20 degrees straight down
+    rgb = shade(pos, n, mat, np.array([0, 10, 0.0]), spot)
+    assert np.allclose(rgb[0], mat[0, 3:6] + mat[0, 9:12] + mat[0, 0:3])  # under the spot
+    assert np.allclose(rgb[1], mat[1, 3:6] + mat[1, 9:12])               # outside the cone
+    point = shade(pos[1:], n[1:], mat[1:], np.array([0, 10, 0.0]), lights((1, (3, 4, 3), (0, 1, 0), 0)))
+    assert np.allclose(point[0], mat[0, 3:6] + mat[0, 9:12] + mat[0, 0:3] * 0.8)
+
+
+def test_textured_formula_and_unlit_scene():
+    tex = np.array([[0.5, 0.25, 1.0]])
+    rgb = shade(ORIGIN, N_UP, MAT, np.array([0, 10, 0.0]), lights((0, (0, 0, 0), (0, 1, 0), 0)), tex)
+    assert np.allclose(rgb[0], tex[0] * (MAT[0, 3:6] + MAT[0, 9:12] + MAT[0, 0:3]) + 1.0)
+    assert np.allclose(shade(ORIGIN, N_UP, MAT, ORIGIN[0], LightData()), MAT[0, 3:6] + MAT[0, 9:12])
+
+
+@pytest.mark.parametrize("scale", [0.0, -1.0])
+def test_zero_and_negative_scale_give_finite_pixels(scale):
+    m = np.diag([scale, 1.0, 1.0, 1.0])
+    light = lights((0, (0, 0, 0), (0, 0, 1), 0))
+    b = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)), model=m)], cull=False, lights=light)
+    assert np.isfinite(b.color).all()
