@@ -212,9 +212,11 @@ def _column_distance(masks: np.ndarray) -> np.ndarray:
 def _row_envelope(f: np.ndarray) -> np.ndarray:
     """Squared distance transform along rows: d[y, x] = min_q (x - q)^2 + f[y, q].
 
-    Felzenszwalb & Huttenlocher's lower envelope of parabolas, run for all rows at once: the loop
-    is over columns q, and each step pops (masked) until no row needs to pop.  Sites with
-    f = inf are skipped; a row without any finite site stays inf.
+    Felzenszwalb & Huttenlocher's lower envelope of parabolas (Theory of Computing 8, 2012,
+    algorithm DT(f)), run for all rows at once: the loop is over the sites q, and each step pops
+    (for the rows that must) until every row can push q.  Sites with f = inf are skipped; a row
+    without any finite site stays inf.  The last site of each row's envelope (``last_v``,
+    ``last_z``, ``last_c``) is kept in flat arrays so most rows never touch the 2-D stacks.
 
     Parameters:
         f : (H, W) float64, >= 0 or inf
@@ -222,45 +224,46 @@ def _row_envelope(f: np.ndarray) -> np.ndarray:
         (H, W) float64
     """
     h, w = f.shape
-    v = np.zeros((h, w), np.int64)  # sites of the envelope, per row
-    z = np.full((h, w + 1), np.inf)  # z[k], z[k+1]: the interval where site v[k] is lowest
+    c = f + np.arange(w, dtype=np.float64) ** 2  # f[q] + q^2: the parabola's constant term
+    c_flat, c_cols = c.ravel(), np.ascontiguousarray(c.T)  # c_cols[q] = column q
+    v = np.zeros(h * (w + 1), np.int64)  # row y's envelope sites: v[y*(w+1) + 0..k[y]]
+    z = np.full(h * (w + 1), np.inf)  # site v[j] is lowest on [z[j], z[j+1]]
+    base, c_base = np.arange(h) * (w + 1), np.arange(h) * w
     k = np.full(h, -1, np.int64)  # index of the last site; -1 = empty envelope
-    fq2 = f + np.arange(w, dtype=np.float64) ** 2  # f[q] + q^2, the parabola's constant term
-    v_flat, z_flat, fq2_flat = v.ravel(), z.ravel(), fq2.ravel()
-    v_base, z_base = np.arange(h) * w, np.arange(h) * (w + 1)
+    last_v, last_z, last_c = np.zeros(h, np.int64), np.full(h, -np.inf), np.zeros(h)
     for q in range(w):
-        live = np.isfinite(f[:, q])
+        cq = c_cols[q]
+        live = np.isfinite(cq)
         first = np.nonzero(live & (k < 0))[0]
         idx = np.nonzero(live & (k >= 0))[0]
         while idx.size:
-            kk = k[idx]
-            vk = v_flat[v_base[idx] + kk]
-            zpos = z_base[idx] + kk
-            # Intersection of parabola q with the envelope's last parabola v[k].
-            s = (fq2_flat[v_base[idx] + q] - fq2_flat[v_base[idx] + vk]) / (2.0 * (q - vk))
-            pop = s <= z_flat[zpos]  # z[0] = -inf, so k never drops below 0
-            push = ~pop
-            done = idx[push]
-            k[done] += 1
-            v_flat[v_base[done] + kk[push] + 1] = q
-            z_flat[zpos[push] + 1] = s[push]
-            z_flat[zpos[push] + 2] = np.inf
+            # Where parabola q crosses the last one; at or before that site's start it hides it.
+            s = (cq[idx] - last_c[idx]) / (2.0 * (q - last_v[idx]))
+            pop = s <= last_z[idx]  # z[0] = -inf, so k never drops below 0
+            done, s_done = idx[~pop], s[~pop]
             idx = idx[pop]
-            k[idx] -= 1
+            if idx.size:
+                k[idx] -= 1
+                at = base[idx] + k[idx]
+                last_v[idx], last_z[idx] = v[at], z[at]
+                last_c[idx] = c_flat[c_base[idx] + last_v[idx]]
+            k[done] += 1
+            at = base[done] + k[done]
+            v[at], z[at] = q, s_done
+            last_v[done], last_z[done], last_c[done] = q, s_done, cq[done]
         k[first] = 0
-        v[first, 0] = q
-        z[first, 0] = -np.inf
-        z[first, 1] = np.inf
+        v[base[first]], z[base[first]] = q, -np.inf
+        last_v[first], last_z[first], last_c[first] = q, -np.inf, cq[first]
     # Read the envelope at x = 0..w-1: the site is v[j] with j = #{m in 1..k : z[m] < x}.
     # One global searchsorted: each row's boundaries are offset into its own band of keys.
-    m = np.arange(1, w + 1)
-    bounds = np.where(m[None, :] <= k[:, None], z[:, 1:], w)  # unused slots never count
-    band = w + 3
-    keys = (np.clip(bounds, -1.0, float(w)) + band * np.arange(h)[:, None]).ravel()
-    queries = (np.arange(w, dtype=np.float64)[None, :] + band * np.arange(h)[:, None]).ravel()
-    j = (np.searchsorted(keys, queries, side="left").reshape(h, w) - w * np.arange(h)[:, None])
+    z = z.reshape(h, w + 1)[:, 1:]
+    z = np.where(np.arange(1, w + 1)[None, :] <= k[:, None], z, w)  # stale slots never count
+    band = (w + 3) * np.arange(h)[:, None]
+    keys = (np.clip(z, -1.0, float(w)) + band).ravel()
+    queries = (np.arange(w, dtype=np.float64)[None, :] + band).ravel()
+    j = np.searchsorted(keys, queries, side="left").reshape(h, w) - w * np.arange(h)[:, None]
     rows = np.arange(h)[:, None]
-    site = v[rows, j]
+    site = v.reshape(h, w + 1)[rows, j]
     d = (np.arange(w)[None, :] - site) ** 2 + f[rows, site]
     d[k < 0] = np.inf
     return d
