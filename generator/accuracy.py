@@ -316,7 +316,7 @@ def _cross_partials(control, u, v, spec):
 
 def patch_midpoint_error(control: np.ndarray, tessellation: int,
                          positions: np.ndarray | None = None) -> float:
-    """Max over all cells and patches of |P(u + h/2, v + h/2) - (P(i, j) + P(i+1, j+1)) / 2|.
+    """Max over all cells and patches of |P(u + h/2, v + h/2) - (P(i+1, j) + P(i, j+1)) / 2|.
 
     The cell's parameter midpoint lies on the diagonal each cell is split along (see
     generator.surface.grid_triangles), where the mesh is the average of its two ends; the gap is
@@ -328,7 +328,7 @@ def patch_midpoint_error(control: np.ndarray, tessellation: int,
     grid = patch_points(control, t, t) if positions is None else positions.reshape(
         len(control), n + 1, n + 1, 3)
     mid = (np.arange(n) + 0.5) / n
-    chord = 0.5 * (grid[:, :-1, :-1] + grid[:, 1:, 1:])
+    chord = 0.5 * (grid[:, 1:, :-1] + grid[:, :-1, 1:])
     return float(np.linalg.norm(patch_points(control, mid, mid) - chord, axis=-1).max())
 
 

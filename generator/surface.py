@@ -17,10 +17,12 @@ from engine.core.normals import normalize
 
 
 def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0,
-                   wrap: bool = False) -> np.ndarray:
+                   wrap: bool = False, anti: bool = False) -> np.ndarray:
     """Two triangles per cell of a (rows+1) x (cols+1) vertex grid.
 
     Unflipped, the triangles face the side ``d/dr x d/dc`` points to (r = row, c = column).
+    Each cell is split along its diagonal from (r, c) to (r+1, c+1), or with ``anti`` from
+    (r+1, c) to (r, c+1) (the direction shows in wireframe views).
     With ``wrap`` a row has only ``cols`` vertices and the last column joins the first (a closed
     ring whose seam needs no duplicate, e.g. when texcoords do not jump there).
 
@@ -32,7 +34,10 @@ def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0,
     a = (r * width + c).ravel() + offset
     d = (r * width + (c + 1) % width).ravel() + offset  # next column
     b, e = a + width, d + width                          # next row
-    tris = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, d], 1)])
+    if anti:
+        tris = np.concatenate([np.stack([a, b, d], 1), np.stack([b, e, d], 1)])
+    else:
+        tris = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, d], 1)])
     return tris[:, ::-1].copy() if flip else tris
 
 

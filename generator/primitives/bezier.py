@@ -4,6 +4,8 @@ Position (Bernstein form): P(u, v) = sum_a sum_b B_a(u) B_b(v) C[a, b], where C[
 point ``idx[4a + b]`` -- v walks along each group of four indices, u across the groups, as in the
 original.  Each patch is its own (T+1)^2 grid with texcoord (u, v); u = i/T (rows), v = j/T.
 
+Each cell is split along its diagonal from (u_i+1, v_j) to (u_i, v_j+1), as the original did.
+
 Normal: the unit N = P_v x P_u (the original's orientation; the triangles wind to match).
 
 Where that cross product vanishes -- an edge collapsed to a point (the teapot's lid and bottom
@@ -141,7 +143,9 @@ def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
         normals[rows][~have[rows]] = mean[0] if usable[0] else (0.0, 1.0, 0.0)
 
     i, j = (x.ravel() for x in np.meshgrid(t, t, indexing="ij"))
-    tris = grid_triangles(n, n, flip=True)  # d/du x d/dv is -N: flip to face N = P_v x P_u
+    # d/du x d/dv is -N: flip to face N = P_v x P_u.  Cells split from (i+1, j) to (i, j+1), as
+    # the original generator and the teacher's teapot screenshots do.
+    tris = grid_triangles(n, n, flip=True, anti=True)
     indices = (tris[None] + per_patch * np.arange(len(control))[:, None, None]).reshape(-1, 3)
     return MeshData(
         pos.reshape(-1, 3),
