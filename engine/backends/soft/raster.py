@@ -99,15 +99,31 @@ def _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width) -> Frag
 
 def rasterize_lines(a: np.ndarray, b: np.ndarray, za: np.ndarray, zb: np.ndarray,
                     width: int, height: int):
-    """Pixels of screen segments a -> b (K, 2), already clipped to the view volume: one sample per
-    pixel step along the major axis (a DDA).  Returns (pix, depth, segment)."""
+    """Pixels of screen segments a -> b (K, 2), already clipped to the view volume.
+
+    Like OpenGL's line rule: along the major axis, one fragment per pixel whose centre lies in
+    the segment's span; on the minor axis, the pixel containing the line at that centre, with
+    ties on a pixel boundary going to the left column / the lower-on-screen row... in GL window
+    terms to pixel (ceil(x) - 1, ceil(y) - 1), which in this top-row-first layout is column
+    ``ceil(x) - 1`` and row ``floor(y)``.  Returns (pix, depth, segment)."""
     d = b - a
-    steps = np.ceil(np.abs(d).max(axis=1)).astype(np.int64) + 1
-    seg = np.repeat(np.arange(len(a)), steps)
-    k = np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps)
-    t = k / np.maximum(steps[seg] - 1, 1)
-    p = a[seg] + d[seg] * t[:, None]
-    px, py = np.floor(p[:, 0]).astype(np.int64), np.floor(p[:, 1]).astype(np.int64)
+    x_major = np.abs(d[:, 0]) >= np.abs(d[:, 1])
+    major = np.where(x_major, 0, 1)
+    rows = np.arange(len(a))
+    start = np.minimum(a[rows, major], b[rows, major])
+    end = np.maximum(a[rows, major], b[rows, major])
+    first = np.ceil(start - 0.5).astype(np.int64)  # centres c + 0.5 in [start, end)
+    last = np.ceil(end - 0.5).astype(np.int64) - 1
+    steps = np.maximum(last - first + 1, 0)
+    seg = np.repeat(rows, steps)
+    k = first[seg] + (np.arange(int(steps.sum())) - np.repeat(np.cumsum(steps) - steps, steps))
+    centre = k + 0.5
+    span = d[seg, major[seg]]
+    t = np.clip((centre - a[seg, major[seg]]) / np.where(span == 0, 1.0, span), 0.0, 1.0)
+    minor = a[seg, 1 - major[seg]] + t * d[seg, 1 - major[seg]]
+    xm = x_major[seg]
+    px = np.where(xm, k, np.ceil(minor).astype(np.int64) - 1)
+    py = np.where(xm, np.floor(minor).astype(np.int64), k)
     depth = za[seg] + (zb[seg] - za[seg]) * t
     ok = (px >= 0) & (px < width) & (py >= 0) & (py < height) & (depth >= 0) & (depth <= 1)
     return py[ok] * width + px[ok], depth[ok], seg[ok]

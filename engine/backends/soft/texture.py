@@ -16,8 +16,8 @@ Orientation
 
 Mipmaps (``MipChain``)
     Level 0 is the image as float32 RGB / 255.  Level k+1 has size
-    ``max(1, floor(w_k / 2)) x max(1, floor(h_k / 2))`` (the GL rule, §8.14.3 of GL 4.5), down
-    to 1x1.  Each level-(k+1) texel is the **area average** of the level-k texels its footprint
+    ``max(1, floor(w_k / 2)) x max(1, floor(h_k / 2))`` (GL 4.5 §8.14.3: level k is
+    max(1, floor(w / 2^k)) wide), down to 1x1, as glGenerateMipmap (§8.14.4) makes them.  Each level-(k+1) texel is the **area average** of the level-k texels its footprint
     covers, computed separably (x, then y): destination texel i of a size-n -> size-m axis covers
     the source interval [i * n / m, (i + 1) * n / m), and every source texel is weighted by its
     overlap with that interval (the weights, exact rationals with denominator n, sum to 1).  For
@@ -43,7 +43,9 @@ Sampling (``sample``)
     it never raises and never yields NaN.
 
 Level of detail (``lod_from_derivatives``)
-    GL 4.5 §8.14.1, eq. 8.7/8.9, with u = s * w, v = t * h (texel units):
+    GL 4.5 §8.14.1 (scale factor and level of detail), in its exact form (the spec lets an
+    implementation approximate rho; this is the reference it approximates), with u = s * w and
+    v = t * h in level-0 texel units and x, y the window coordinates:
         rho = max( sqrt((du/dx)^2 + (dv/dx)^2), sqrt((du/dy)^2 + (dv/dy)^2) )
         lambda = log2(rho)
     clamped to [-1000, 1000] (GL's default TEXTURE_MIN_LOD / MAX_LOD), so a zero footprint gives
@@ -55,7 +57,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MipChain", "sample", "sample_planar", "sample_level", "lod_from_derivatives", "mip_sizes"]
+__all__ = ["MipChain", "sample", "sample_level", "lod_from_derivatives", "mip_sizes"]
+
+_CHUNK = 1 << 14  # samples per pass: every temporary (<= 256 KiB) stays in the CPU cache
 
 
 def mip_sizes(width: int, height: int) -> list[tuple[int, int]]:
@@ -96,16 +100,16 @@ def _reduce_axis0(img: np.ndarray) -> np.ndarray:
 class MipChain:
     """A texture's mip chain, built once from its (height, width, 4|3) uint8 image.
 
-    ``levels[k]`` is an (h_k, w_k, 3) float32 RGB array in [0, 1], bottom row first;
-    ``sizes[k]`` is (w_k, h_k).
+    ``levels[k]`` is an (h_k, w_k, 3) float32 RGB array in [0, 1], bottom row first (a read-only
+    view into the atlas); ``sizes[k]`` is (w_k, h_k).
 
-    For sampling, every level is also stored in one planar (3, texels) float32 ``atlas`` (one
-    contiguous row per channel, so the per-sample arithmetic runs on long contiguous arrays) with
-    a one-texel GL_REPEAT border on all four sides: level k occupies an (h_k + 2) x (w_k + 2)
-    block starting at column ``offsets[k]``, where padded texel (ii, jj) holds level texel
-    ((ii - 1) mod w_k, (jj - 1) mod h_k).  A bilinear footprint
-    then never needs an index wrap: its four texels are ``base``, ``base + 1``, ``base + pitch``
-    and ``base + pitch + 1`` with ``pitch = w_k + 2``.
+    For sampling, all levels live in one flat (texels, 4) float32 ``atlas`` (RGB plus a zero pad,
+    so a texel is one 16-byte element: one gather per texel, one cache line touched), each level
+    with a one-texel GL_REPEAT border on all four sides: level k occupies an (h_k + 2) x (w_k + 2)
+    block starting at row ``offsets[k]``, where padded texel (ii, jj) holds level texel
+    ((ii - 1) mod w_k, (jj - 1) mod h_k).  A bilinear footprint then never needs an index wrap:
+    its four texels are ``base``, ``base + 1``, ``base + pitch`` and ``base + pitch + 1`` with
+    ``pitch = w_k + 2``.  Memory: 16 bytes per texel, about 21 bytes per level-0 texel in all.
     """
 
     def __init__(self, image: np.ndarray):
@@ -114,30 +118,34 @@ class MipChain:
             raise ValueError(f"expected an (H, W, 4) or (H, W, 3) image, got shape {image.shape}")
         h, w = image.shape[:2]
         self.sizes = mip_sizes(w, h)
-        if image.dtype == np.uint8:
-            level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
-        else:  # already-normalised float images are accepted as-is
-            level = np.ascontiguousarray(image[..., :3], dtype=np.float32)
-        self.levels = [level]
-        for lw, lh in self.sizes[1:]:
-            prev = self.levels[-1]
-            nxt = _reduce_axis0(prev)                                        # rows (t)
-            nxt = _reduce_axis0(nxt.transpose(1, 0, 2)).transpose(1, 0, 2)  # columns (s)
-            nxt = np.ascontiguousarray(nxt)
-            assert nxt.shape[:2] == (lh, lw)
-            self.levels.append(nxt)
-
         counts = [(lw + 2) * (lh + 2) for lw, lh in self.sizes]
         self.offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
-        self.atlas = np.empty((3, sum(counts)), dtype=np.float32)
-        for off, lvl, n in zip(self.offsets, self.levels, counts):
-            padded = np.pad(lvl, ((1, 1), (1, 1), (0, 0)), mode="wrap")
-            self.atlas[:, off:off + n] = padded.reshape(-1, 3).T
         self.widths = np.array([s[0] for s in self.sizes], dtype=np.intp)
         self.heights = np.array([s[1] for s in self.sizes], dtype=np.intp)
         self.pitches = self.widths + 2
         self._widths_f = self.widths.astype(np.float32)
         self._heights_f = self.heights.astype(np.float32)
+        self.atlas = np.zeros((sum(counts), 4), dtype=np.float32)
+
+        if image.dtype == np.uint8:
+            level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
+        elif image.dtype.kind == "f":  # already-normalised float images are taken as they are
+            level = np.asarray(image[..., :3], dtype=np.float32)
+        else:
+            raise TypeError(f"expected a uint8 (or float in [0, 1]) image, got {image.dtype}")
+        self.levels = []
+        for k, (lw, lh) in enumerate(self.sizes):
+            if k:
+                level = _reduce_axis0(level)                                          # rows (t)
+                level = _reduce_axis0(level.transpose(1, 0, 2)).transpose(1, 0, 2)   # cols (s)
+            assert level.shape[:2] == (lh, lw)
+            block = self.atlas[self.offsets[k]:self.offsets[k] + counts[k]]
+            block = block.reshape(lh + 2, lw + 2, 4)
+            block[..., :3] = np.pad(level, ((1, 1), (1, 1), (0, 0)), mode="wrap")
+            level = block[1:-1, 1:-1, :3]
+            self.levels.append(level)
+        self.atlas.flags.writeable = False  # the borders must stay copies of the levels
+        self._texels = self.atlas.view(np.complex128).reshape(-1)  # one element per texel
 
     @property
     def width(self) -> int:
@@ -175,8 +183,10 @@ def _wrap_coord(u: np.ndarray) -> np.ndarray:
 
 def _footprint(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level):
     """Bilinear footprint in ``level`` (an int, or an (N,) intp array) at wrapped coordinates
-    fu, fv in [0, 1]: (base atlas row of the lower-left texel, row pitch, a, b) where a, b are the
+    fu, fv in [0, 1]: (atlas index of the lower-left texel, row pitch, a, b) where a, b are the
     (N,) float32 weights of the right column and the top row."""
+    if np.ndim(level) and level.shape[0] and level.min() == level.max():
+        level = level[0]  # one level for the whole block (the usual case): scalar parameters
     if np.ndim(level) == 0:
         wf = np.float32(chain._widths_f[level])
         hf = np.float32(chain._heights_f[level])
@@ -194,20 +204,22 @@ def _footprint(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level):
     x += half
     y = fv * hf
     y += half
-    xi = x.astype(np.intp)  # truncation == floor, x > 0
-    yi = y.astype(np.intp)
-    x -= xi
-    y -= yi
-    base = yi * pitch
-    base += xi
+    xf = np.floor(x)
+    yf = np.floor(y)
+    x -= xf  # stays float32 (subtracting an intp index would promote to float64)
+    y -= yf
+    base = yf.astype(np.intp)
+    base *= pitch
+    base += xf.astype(np.intp)
     base += off
     return base, pitch, x, y
 
 
-def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, scale=None,
-              out: np.ndarray | None = None) -> np.ndarray:
+def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, out: np.ndarray,
+              scale=None, accumulate: bool = False) -> None:
     """Bilinear GL_REPEAT lookup in ``level`` at wrapped coordinates, optionally multiplied by
-    the (N,) ``scale``; returns planar (3, N) float32, or adds into ``out`` when given."""
+    the (N,) ``scale``, written (or with ``accumulate`` added) into the planar (3, N) float32
+    ``out`` (channel rows: the arithmetic runs on contiguous rows)."""
     base, pitch, a, b = _footprint(chain, fu, fv, level)
     one = np.float32(1.0)
     a1 = one - a
@@ -215,32 +227,41 @@ def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, scale=None
     if scale is not None:
         b *= scale
         b1 *= scale
-    atlas = chain.atlas
-    tap = np.empty((3, base.shape[0]), dtype=np.float32)
-    if out is None:
-        out = np.zeros_like(tap)
+    n = base.shape[0]
+    texels = chain._texels
+    tmp = np.empty(n, dtype=np.float32)
     # (1-a) T0 + a T1 weights: exact at a = 0 and a = 1 (a texel centre returns the texel).
     # Taps: lower-left at base, lower-right base + 1, upper-left base + pitch, upper-right + 1.
-    for step, weight in ((None, a1 * b1), (1, a * b1), (pitch - 1, a1 * b), (1, a * b)):
+    taps = ((None, a1 * b1), (1, a * b1), (pitch - 1, a1 * b), (1, a * b))
+    for t, (step, weight) in enumerate(taps):
         if step is not None:
             base += step
-        np.take(atlas, base, axis=1, out=tap)
-        tap *= weight
-        out += tap
-    return out
-
-
-def _to_rows(planar: np.ndarray) -> np.ndarray:
-    """(3, N) planar -> contiguous (N, 3)."""
-    return np.ascontiguousarray(planar.T)
+        # One 16-byte gather per texel (np.take without out= is the fast path), then the RGB
+        # columns as strided views.
+        rgba = np.take(texels, base).view(np.float32).reshape(n, 4)
+        for c in range(3):
+            if t == 0 and not accumulate:
+                np.multiply(rgba[:, c], weight, out=out[c])
+            else:
+                np.multiply(rgba[:, c], weight, out=tmp)
+                out[c] += tmp
 
 
 def sample_level(chain: MipChain, u, v, level: int) -> np.ndarray:
     """Bilinear GL_REPEAT sample of one mip level at (u, v); (N, 3) float32."""
     if not 0 <= level < chain.num_levels:
         raise IndexError(f"level {level} out of range for {chain!r}")
-    fu, fv = np.broadcast_arrays(_wrap_coord(_finite(u)), _wrap_coord(_finite(v)))
-    return _to_rows(_bilinear(chain, fu, fv, int(level)))
+    u, v = np.broadcast_arrays(np.ravel(u), np.ravel(v))
+    n = u.shape[0]
+    out = np.empty((n, 3), dtype=np.float32)
+    planar = np.empty((3, min(n, _CHUNK)), dtype=np.float32)
+    for start in range(0, n, _CHUNK):
+        stop = min(n, start + _CHUNK)
+        block = planar[:, :stop - start]
+        _bilinear(chain, _wrap_coord(_finite(u[start:stop])), _wrap_coord(_finite(v[start:stop])),
+                  int(level), block)
+        out[start:stop] = block.T
+    return out
 
 
 def sample(chain: MipChain, u, v, lod) -> np.ndarray:
@@ -251,30 +272,37 @@ def sample(chain: MipChain, u, v, lod) -> np.ndarray:
     in levels floor(lod) and floor(lod) + 1 blended by frac(lod), clamped at the last level.
     GL_REPEAT on both axes.  NaN/inf in any input count as 0.
     """
-    return _to_rows(sample_planar(chain, u, v, lod))
+    u, v, lod = np.broadcast_arrays(np.ravel(u), np.ravel(v), np.ravel(lod))
+    n = u.shape[0]
+    out = np.empty((n, 3), dtype=np.float32)
+    planar = np.empty((3, min(n, _CHUNK)), dtype=np.float32)
+    for start in range(0, n, _CHUNK):
+        stop = min(n, start + _CHUNK)
+        block = planar[:, :stop - start]
+        _sample_block(chain, u[start:stop], v[start:stop], lod[start:stop], block)
+        out[start:stop] = block.T
+    return out
 
 
-def sample_planar(chain: MipChain, u, v, lod) -> np.ndarray:
-    """``sample`` returning planar (3, N) float32 (R, G, B rows), skipping the final transpose
-    copy for callers that work per channel."""
-    fu, fv, lam = np.broadcast_arrays(_wrap_coord(_finite(u)), _wrap_coord(_finite(v)),
-                                      _finite(lod))
-    if fu.size == 0:
-        return np.zeros((3, 0), dtype=np.float32)
+def _sample_block(chain: MipChain, u, v, lod, out: np.ndarray) -> None:
+    """``sample`` on one block, into the planar (3, n) ``out``."""
+    fu = _wrap_coord(_finite(u))
+    fv = _wrap_coord(_finite(v))
     last = chain.num_levels - 1
-    lam = np.clip(lam, 0.0, float(last)).astype(np.float32, copy=False)
+    lam = np.clip(_finite(lod), 0.0, float(last)).astype(np.float32, copy=False)
 
     if last == 0 or not (lam > 0).any():
         # Pure magnification (or a 1x1 texture): level 0 only.
-        return _bilinear(chain, fu, fv, 0)
+        _bilinear(chain, fu, fv, 0, out)
+        return
 
     d1 = lam.astype(np.intp)  # floor: lam >= 0
     f = lam - d1.astype(np.float32)
     d2 = np.minimum(d1 + 1, last)
     # (1-f) c1 + f c2 with the blend folded into the bilinear weights; exact at f = 0 (integer
     # lod, every lod <= 0 and every lod >= the last level).
-    out = _bilinear(chain, fu, fv, d1, np.float32(1.0) - f)
-    return _bilinear(chain, fu, fv, d2, f, out=out)
+    _bilinear(chain, fu, fv, d1, out, np.float32(1.0) - f)
+    _bilinear(chain, fu, fv, d2, out, f, accumulate=True)
 
 
 def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width: int, height: int) -> np.ndarray:
