@@ -17,15 +17,17 @@ Orientation
 Mipmaps (``MipChain``)
     Level 0 is the image as float32 RGB / 255.  Level k+1 has size
     ``max(1, floor(w_k / 2)) x max(1, floor(h_k / 2))`` (GL 4.5 §8.14.3: level k is
-    max(1, floor(w / 2^k)) wide), down to 1x1, as glGenerateMipmap (§8.14.4) makes them.  Each level-(k+1) texel is the **area average** of the level-k texels its footprint
-    covers, computed separably (x, then y): destination texel i of a size-n -> size-m axis covers
-    the source interval [i * n / m, (i + 1) * n / m), and every source texel is weighted by its
-    overlap with that interval (the weights, exact rationals with denominator n, sum to 1).  For
-    an even size this is exactly the 2x2 box filter (weights 1/2, 1/2); for an odd size it is a
-    3-tap filter, e.g. 5 -> 2 uses (1, 1, 0.5)/2.5 and (0.5, 1, 1)/2.5, and 3 -> 1 averages all
-    three; an axis already of size 1 is copied.  glGenerateMipmap leaves the filter to the
-    implementation (the spec only recommends a box filter), so drivers may differ on odd sizes
-    (Mesa, for instance, drops the last odd row/column); on power-of-two sizes they all agree.
+    max(1, floor(w / 2^k)) wide), down to 1x1, as glGenerateMipmap (§8.14.4) makes them.
+    Each level-(k+1) texel is the **area average** of the level-k texels its footprint covers,
+    computed separably (along t, then along s): destination texel i of a size-n -> size-m axis
+    covers the source interval [i * n / m, (i + 1) * n / m), and every source texel is weighted
+    by its overlap with that interval (the weights, exact rationals with denominator n, sum to
+    1).  For an even size this is exactly the 2x2 box filter (weights 1/2, 1/2); for an odd size
+    2k + 1 -> k it is a filter of at most 3 taps, e.g. 5 -> 2 uses (1, 1, 0.5)/2.5 and
+    (0.5, 1, 1)/2.5, and 3 -> 1 averages all three; an axis already of size 1 is copied.
+    glGenerateMipmap leaves the filter to the implementation (the spec only recommends a box
+    filter), so drivers may differ on odd sizes (some simply drop the last row or column of an
+    odd size); on even sizes, and so on every level of a power-of-two texture, they agree.
     Levels stay float32 and are not re-quantised to 8 bits between levels, so they can differ
     from a driver's by about half a step of 1/255 per level.
 
@@ -57,7 +59,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MipChain", "sample", "sample_level", "lod_from_derivatives", "mip_sizes"]
+__all__ = ["MipChain", "lod_from_derivatives", "mip_sizes", "sample", "sample_level"]
 
 _CHUNK = 1 << 14  # samples per pass: every temporary (<= 256 KiB) stays in the CPU cache
 
@@ -144,7 +146,10 @@ class MipChain:
             block[..., :3] = np.pad(level, ((1, 1), (1, 1), (0, 0)), mode="wrap")
             level = block[1:-1, 1:-1, :3]
             self.levels.append(level)
-        self.atlas.flags.writeable = False  # the borders must stay copies of the levels
+        # Read-only: the borders must stay copies of the levels they wrap.
+        self.atlas.flags.writeable = False
+        for level in self.levels:
+            level.flags.writeable = False
         self._texels = self.atlas.view(np.complex128).reshape(-1)  # one element per texel
 
     @property
@@ -311,6 +316,9 @@ def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width: int, height: int) -> np.
 
         rho    = max(sqrt((ds/dx * W)^2 + (dt/dx * H)^2), sqrt((ds/dy * W)^2 + (dt/dy * H)^2))
         lambda = log2(rho), clamped to [-1000, 1000]; NaN -> 0
+
+    The derivatives are (N,) arrays or scalars that broadcast; a zero footprint gives -1000
+    (magnification), an infinite one 1000 (the last level), any NaN derivative 0.
     """
     W = float(width)
     H = float(height)
@@ -319,8 +327,8 @@ def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width: int, height: int) -> np.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         rx = np.hypot(dudx * W, dvdx * H)
         ry = np.hypot(dudy * W, dvdy * H)
-        rho = np.fmax(rx, ry)  # fmax: a NaN on one axis does not hide the other
-        lam = np.log2(np.maximum(rho, 1e-300))
+        rho = np.maximum(rx, ry)  # a NaN anywhere propagates (and becomes 0 below)
+        lam = np.log2(np.maximum(rho, 2.0 ** -1000))  # rho = 0 -> exactly -1000
     lam = np.clip(lam, -1000.0, 1000.0)
     lam = np.where(np.isnan(lam), 0.0, lam)
     return lam.astype(np.float32)
