@@ -12,7 +12,7 @@ import numpy as np
 
 from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
-from engine.backends.soft.raster import _edge_setup, rasterize, rasterize_lines, screen_area2
+from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
 from engine.core.frame import FrameData
 
@@ -113,6 +113,7 @@ class SoftBackend(Backend):
         return clip.reshape(-1, 4)[corner], var.reshape(-1, 8)[corner], inst
 
     def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
+        grads = _uv_gradients(xy, inv_w, attrs[:, :, _UV]) if batch.texture >= 0 else None
         for frag in rasterize(xy, z, inv_w, self.width, self.height):
             ok = (frag.depth >= 0) & (frag.depth <= 1)
             pix, depth = frag.pix[ok], frag.depth[ok]
@@ -124,8 +125,13 @@ class SoftBackend(Backend):
             sel = np.flatnonzero(ok)[win]
             tri, bary, p = frag.tri[sel], frag.bary[sel], pix[win]
             corners = attrs[tri]  # (F, 3, 8)
-            self.g_attr[p] = np.einsum("fk,fkc->fc", bary, corners)
-            self.g_duv[p] = _uv_derivatives(xy[tri], inv_w[tri], frag.lam[sel], corners[:, :, _UV])
+            self.g_attr[p] = (bary[:, 0, None] * corners[:, 0] + bary[:, 1, None] * corners[:, 1]
+                              + bary[:, 2, None] * corners[:, 2])
+            if grads is not None:  # the mipmap level needs the texcoords' screen derivatives
+                g = grads[tri]  # (F, 6): d(sum l q uv)/dx (2), d(sum l q)/dx, the same for y
+                uv, q = self.g_attr[p, 6:8], frag.q[sel][:, None]
+                self.g_duv[p, 0:2] = (g[:, 0:2] - uv * g[:, 2:3]) / q
+                self.g_duv[p, 2:4] = (g[:, 3:5] - uv * g[:, 5:6]) / q
             instance = inst[tri]
             self.g_material[p] = batch.materials[instance]
             self.g_texture[p] = batch.texture
@@ -133,6 +139,8 @@ class SoftBackend(Backend):
             self.g_covered[p] = True
 
     def _shade(self, frame: FrameData) -> None:
+        """Shade every covered pixel once.  An untextured pixel is the textured formula with a
+        white texel: tex (Ka + Ke + sum D) + sum S = Ka + Ke + sum D + sum S when tex = 1."""
         from engine.backends.soft.texture import lod_from_derivatives, sample
 
         px = np.flatnonzero(self.g_covered)
@@ -150,14 +158,8 @@ class SoftBackend(Backend):
                                            chain.width, chain.height)
                 tex[sel] = sample(chain, uv[:, 0], uv[:, 1], lod)
         attr = self.g_attr[px]
-        rgb = shade(attr[:, _POS], attr[:, _NRM], self.g_material[px], frame.camera_position,
-                    frame.lights, None)
-        if tex is not None:  # textured pixels: tex (Ka + Ke + sum D) + sum S
-            has = tex_ids >= 0
-            rgb_tex = shade(attr[has][:, _POS], attr[has][:, _NRM], self.g_material[px[has]],
-                            frame.camera_position, frame.lights, tex[has])
-            rgb[has] = rgb_tex
-        self.color[px] = rgb
+        self.color[px] = shade(attr[:, _POS], attr[:, _NRM], self.g_material[px],
+                               frame.camera_position, frame.lights, tex)
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
         keep, q0, q1 = clip_segments(p0, p1)
@@ -208,17 +210,14 @@ def _to_screen(q: np.ndarray, width: int, height: int):
     return xy[:, 0], z[:, 0]
 
 
-def _uv_derivatives(xy, inv_w, lam, uv) -> np.ndarray:
-    """d(u, v)/dx and d(u, v)/dy of perspective-correct texcoords at each fragment: (F, 4) as
-    (du/dx, dv/dx, du/dy, dv/dy).  uv = sum(l_i q_i uv_i) / sum(l_i q_i), l_i affine in x, y."""
-    from engine.backends.soft.raster import screen_area2
-
-    coeff, _ = _edge_setup(xy, screen_area2(xy))
-    q = inv_w
-    s = (lam * q).sum(axis=1)
-    value = np.einsum("fk,fkc->fc", lam * q, uv) / s[:, None]
-    out = np.empty((len(xy), 4))
-    for axis, col in ((0, 0), (1, 2)):
-        a = coeff[:, :, axis] * q  # d(l_i q_i)/d axis
-        out[:, col:col + 2] = (np.einsum("fk,fkc->fc", a, uv) - value * a.sum(axis=1)[:, None]) / s[:, None]
+def _uv_gradients(xy, inv_w, uv) -> np.ndarray:
+    """Per triangle, the screen gradients of N = sum(l_i q_i uv_i) and S = sum(l_i q_i) (the
+    l_i are affine in x and y, q_i = 1/w_i): (T, 6) = (dN/dx, dS/dx, dN/dy, dS/dy).  At a
+    fragment, d(uv)/dx = (dN/dx - uv dS/dx) / S, since uv = N / S."""
+    coeff, _ = edge_setup(xy, screen_area2(xy))
+    out = np.empty((len(xy), 6))
+    for axis, col in ((0, 0), (1, 3)):
+        a = coeff[:, :, axis] * inv_w  # d(l_i q_i)/d axis, (T, 3)
+        out[:, col:col + 2] = (a[:, :, None] * uv).sum(axis=1)
+        out[:, col + 2] = a.sum(axis=1)
     return out

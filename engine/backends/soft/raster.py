@@ -19,12 +19,12 @@ MAX_CANDIDATES = 1 << 21
 
 class Fragments:
     """Covered samples: pixel index (y * width + x), depth, triangle, perspective-correct
-    barycentrics (F, 3), and the screen-space barycentrics' gradients for texture LOD."""
+    barycentrics (F, 3), and ``q`` = sum(lambda_i / w_i) (F,), which texture derivatives need."""
 
-    __slots__ = ("pix", "depth", "tri", "bary", "lam")
+    __slots__ = ("pix", "depth", "tri", "bary", "q")
 
-    def __init__(self, pix, depth, tri, bary, lam):
-        self.pix, self.depth, self.tri, self.bary, self.lam = pix, depth, tri, bary, lam
+    def __init__(self, pix, depth, tri, bary, q):
+        self.pix, self.depth, self.tri, self.bary, self.q = pix, depth, tri, bary, q
 
 
 def screen_area2(xy: np.ndarray) -> np.ndarray:
@@ -34,7 +34,7 @@ def screen_area2(xy: np.ndarray) -> np.ndarray:
     return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
 
 
-def _edge_setup(xy: np.ndarray, area2: np.ndarray):
+def edge_setup(xy: np.ndarray, area2: np.ndarray):
     """Coefficients (T, 3, 3) of lambda_i(x, y) = A x + B y + C and the top-left flags (T, 3).
 
     Edge i is opposite vertex i (v1->v2, v2->v0, v0->v1).  Triangles arrive with area2 < 0
@@ -66,7 +66,7 @@ def rasterize(xy, z, inv_w, width: int, height: int):
     hi = np.clip(np.floor(xy.max(axis=1) - 0.5), -1, [width - 1, height - 1]).astype(np.int64)
     size = np.maximum(hi - lo + 1, 0)
     count = size[:, 0] * size[:, 1]
-    coeff, top_left = _edge_setup(xy, area2)
+    coeff, top_left = edge_setup(xy, area2)
     order = np.flatnonzero(count > 0)
     bounds = np.cumsum(count[order])
     start = 0
@@ -93,8 +93,8 @@ def _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width) -> Frag
     tri, lam, px, py = tri[inside], lam[inside], px[inside], py[inside]
     depth = (lam * z[tri]).sum(axis=1)
     pw = lam * inv_w[tri]
-    bary = pw / pw.sum(axis=1, keepdims=True)
-    return Fragments(py * width + px, depth, keep[tri], bary, lam)
+    q = pw.sum(axis=1)
+    return Fragments(py * width + px, depth, keep[tri], pw / q[:, None], q)
 
 
 def rasterize_lines(a: np.ndarray, b: np.ndarray, za: np.ndarray, zb: np.ndarray,
