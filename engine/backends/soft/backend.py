@@ -51,7 +51,8 @@ class SoftBackend(Backend):
         self._clear(frame)
         pv = frame.clip_from_world
         wire = []  # wireframe segments (clip space) and their entity ids
-        for batch in frame.batches:
+        for number, batch in enumerate(frame.batches):
+            self._batch_base = int(self._material_base[number])
             for lo, hi in _instance_chunks(len(batch.models), self.meshes[batch.mesh].triangle_count):
                 clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv)
                 clip, attrs, src = clip_near(clip, attrs)
@@ -89,9 +90,15 @@ class SoftBackend(Backend):
         # visibility buffer: what is nearest in each pixel, shaded once at the end
         self.g_attr = np.zeros((n, 8))
         self.g_duv = np.zeros((n, 4))
-        self.g_material = np.zeros((n, 13))
+        # per pixel: the winning instance as a row of the frame's material table, and texture
+        self.g_material = np.zeros(n, dtype=np.int64)
         self.g_texture = np.full(n, -1, dtype=np.int64)
+        self._materials = np.concatenate([b.materials for b in frame.batches]) \
+            if frame.batches else np.zeros((0, 13))
+        self._material_base = np.cumsum([0] + [len(b.materials) for b in frame.batches])
         self.g_covered = np.zeros(n, dtype=bool)
+        # scratch: which fragment of a pass owns each pixel (only entries it writes are read)
+        self._owner = np.empty(n, dtype=np.int64)
 
     def _vertex_stage(self, batch, lo: int, hi: int, pv: np.ndarray):
         """Corners of every triangle of instances lo..hi: clip (T, 3, 4), varyings (T, 3, 8),
@@ -119,7 +126,7 @@ class SoftBackend(Backend):
             pix, depth = frag.pix[ok], frag.depth[ok]
             np.minimum.at(self.depth, pix, depth)
             win = np.flatnonzero(depth <= self.depth[pix])
-            owner = np.full(self.width * self.height, -1, dtype=np.int64)
+            owner = self._owner
             owner[pix[win]] = win  # one fragment per pixel (the last of equals, as LEQUAL)
             win = win[owner[pix[win]] == win]
             sel = np.flatnonzero(ok)[win]
@@ -133,7 +140,7 @@ class SoftBackend(Backend):
                 self.g_duv[p, 0:2] = (g[:, 0:2] - uv * g[:, 2:3]) / q
                 self.g_duv[p, 2:4] = (g[:, 3:5] - uv * g[:, 5:6]) / q
             instance = inst[tri]
-            self.g_material[p] = batch.materials[instance]
+            self.g_material[p] = self._batch_base + instance
             self.g_texture[p] = batch.texture
             self.ids[p] = batch.ids[instance]
             self.g_covered[p] = True
@@ -158,7 +165,7 @@ class SoftBackend(Backend):
                                            chain.width, chain.height)
                 tex[sel] = sample(chain, uv[:, 0], uv[:, 1], lod)
         attr = self.g_attr[px]
-        self.color[px] = shade(attr[:, _POS], attr[:, _NRM], self.g_material[px],
+        self.color[px] = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
                                frame.camera_position, frame.lights, tex)
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
@@ -171,7 +178,7 @@ class SoftBackend(Backend):
         pix, depth, seg = rasterize_lines(a, b, za, zb, w, h)
         np.minimum.at(self.depth, pix, depth)
         win = np.flatnonzero(depth <= self.depth[pix])
-        owner = np.full(w * h, -1, dtype=np.int64)
+        owner = self._owner
         owner[pix[win]] = win
         win = win[owner[pix[win]] == win]
         self.color[pix[win]] = colors[keep[seg[win]]]
