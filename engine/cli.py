@@ -127,6 +127,19 @@ def _seconds(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got '{text}'")
+    return int(text)
+
+
+def _positive(text: str) -> float:
+    value = _seconds(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got '{text}'")
+    return value
+
+
 def cmd_render(args) -> int:
     from engine.core.frame import RenderOptions
     from engine.render.offscreen import render, save_image
@@ -135,11 +148,32 @@ def cmd_render(args) -> int:
                             bounds=args.bounds, normals=args.normals,
                             cull_back=not args.no_cull)
     scene, _, _ = _load(args)
+    if args.frames > 1 or "%" in args.output.name:
+        from engine.render.offscreen import render_animation
+
+        _check_animation_output(args.output)
+        def progress(i, n):
+            bar = "#" * (30 * i // n)
+            print(f"\r[{bar:<30}] {i}/{n} frames", end="", file=sys.stderr, flush=True)
+
+        render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
+                         options, args.backend, progress if sys.stderr.isatty() else None)
+        print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
+              f"{args.time:g} s ({args.backend} backend)")
+        return 0
     image, _ = render(scene, args.time, args.size, options, backend=args.backend)
     save_image(image, args.output)
     print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
           f"{scene.drawn_models}/{scene.total_models} models drawn ({args.backend} backend)")
     return 0
+
+
+def _check_animation_output(path: Path) -> None:
+    from engine.core.errors import UsageError
+
+    if "%" not in path.name and path.suffix.lower() not in (".gif", ".webp"):
+        raise UsageError(f"an animation is written as .gif, .webp or a pattern like "
+                         f"frames_%04d.png, not '{path}'")
 
 
 def cmd_backends(args) -> int:
@@ -180,6 +214,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="image size (default: the scene's window)")
     render.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",
                         help="scene time (default 0)")
+    render.add_argument("--frames", type=_count, default=1, metavar="N",
+                        help="render N frames (an animation: .gif, .webp or frames_%%04d.png)")
+    render.add_argument("--fps", type=_positive, default=25.0, metavar="F",
+                        help="frames per second of an animation (default 25)")
     render.add_argument("--polygon", choices=("auto", "fill", "line"), default="auto",
                         help="auto: wireframe without lights, filled and lit with lights")
     render.add_argument("--no-axes", action="store_true", help="hide the X/Y/Z axes")
@@ -206,7 +244,10 @@ def _configure_logging() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help / --version (0) or a one-line usage error (2)
+        return int(exc.code or 0)
     command = getattr(args, "run", None)
     if command is None:
         parser.print_help(sys.stderr)

@@ -146,8 +146,7 @@ def test_strict_turns_warnings_into_errors(tmp_path, capsys):
 
 
 def test_engine_help_lists_the_commands(capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        engine_main(["--help"])
+    assert engine_main(["--help"]) == 0
     out = capsys.readouterr().out
-    assert exit_info.value.code == 0 and "info" in out and "validate" in out
+    assert "info" in out and "validate" in out and "render" in out and "backends" in out
     assert run(capsys)[0] == 2

@@ -181,3 +181,13 @@ def test_zero_and_negative_scale_give_finite_pixels(scale):
     light = lights((0, (0, 0, 0), (0, 0, 1), 0))
     b = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)), model=m)], cull=False, lights=light)
     assert np.isfinite(b.color).all()
+
+
+def test_non_finite_triangles_are_skipped_with_one_warning(caplog):
+    huge = np.diag([1e308, 1e308, 1.0, 1.0])  # overflows to inf in the vertex stage
+    b = SoftBackend(8, 8)
+    b.upload([quad()], [])
+    for _ in range(2):
+        b.draw(frame([batch(0, material(emissive=RED), model=huge)]))
+    assert np.isfinite(b.color).all()
+    assert sum("non-finite" in r.getMessage() for r in caplog.records) == 1

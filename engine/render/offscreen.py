@@ -58,3 +58,33 @@ def save_image(rgb: np.ndarray, path: str | os.PathLike) -> None:
     fmt = {"JPG": "JPEG"}.get(fmt, fmt)
     with atomic_output(path) as out:
         to_image(rgb).save(out, format=fmt)
+
+
+def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
+                     size=None, options=None, backend: str = "soft", progress=None) -> int:
+    """Render ``frames`` frames from ``start`` at ``fps`` to an animated GIF/WebP, or to numbered
+    PNGs when ``output`` contains a printf pattern (``frames_%04d.png``).  Every file is written
+    atomically; an animation appears only once all its frames are done.  ``progress(i, n)`` is
+    called after each frame.  Returns the number of frames written."""
+    path = os.fspath(output)
+    pattern = "%" in os.path.basename(path)
+    images = []
+    for i in range(frames):
+        rgb, _ = render(scene, start + i / fps, size, options, backend)
+        if pattern:
+            save_image(rgb, path % i)
+        else:
+            images.append(to_image(rgb))
+        if progress is not None:
+            progress(i + 1, frames)
+    if not pattern:
+        fmt = os.path.splitext(path)[1].lstrip(".").upper()
+        if fmt not in ("GIF", "WEBP"):
+            from engine.core.errors import UsageError
+
+            raise UsageError(f"an animation is written as .gif, .webp or a pattern like "
+                             f"frames_%04d.png, not '{path}'")
+        with atomic_output(path) as out:
+            images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
+                           duration=int(round(1000 / fps)), loop=0)
+    return frames

@@ -8,6 +8,8 @@ on arrays of all the triangles of a chunk of instances; no per-pixel or per-tria
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from engine.backends.base import Backend
@@ -15,6 +17,8 @@ from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
 from engine.core.frame import FrameData
+
+log = logging.getLogger("engine.backends")
 
 #: Triangles per vertex-stage chunk (instances are grouped up to this many).
 TRIANGLES_PER_CHUNK = 1 << 17
@@ -37,6 +41,7 @@ class SoftBackend(Backend):
         super().__init__(width, height)
         self.meshes: list = []
         self.textures: list = []
+        self._warned: set[int] = set()
 
     def upload(self, meshes, textures) -> None:
         from engine.backends.soft.texture import MipChain
@@ -54,7 +59,15 @@ class SoftBackend(Backend):
         for number, batch in enumerate(frame.batches):
             self._batch_base = int(self._material_base[number])
             for lo, hi in _instance_chunks(len(batch.models), self.meshes[batch.mesh].triangle_count):
-                clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv)
+                with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+                    clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv)
+                finite = np.isfinite(clip).all(axis=(1, 2)) & np.isfinite(attrs).all(axis=(1, 2))
+                if not finite.all():  # e.g. an overflowing transform: skip, say so once
+                    if batch.mesh not in self._warned:
+                        self._warned.add(batch.mesh)
+                        log.warning("soft backend: skipped %d triangles with non-finite "
+                                    "coordinates in mesh %d", int((~finite).sum()), batch.mesh)
+                    clip, attrs, inst = clip[finite], attrs[finite], inst[finite]
                 clip, attrs, src = clip_near(clip, attrs)
                 inst = inst[src]
                 xy, z, inv_w = _viewport(clip, w, h)

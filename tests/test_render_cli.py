@@ -1,0 +1,101 @@
+"""engine render and the Python render API: files, sizes, animations, picking, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from engine.cli import main as engine_main
+from engine.core.frame import RenderOptions
+from engine.ecs import load_scene
+from engine.io import write_3d
+from engine.render.offscreen import render
+from generator.registry import default_registry
+
+SCENE = ("<world><window width='40' height='30'/><camera><position x='0' y='0' z='6'/>"
+         "<lookAt x='0' y='0' z='0'/></camera>{lights}<group><transform>"
+         "<translate time='4'><point x='-1' y='0' z='0'/><point x='0' y='1' z='0'/>"
+         "<point x='1' y='0' z='0'/><point x='0' y='-1' z='0'/></translate></transform>"
+         "<models><model file='ball.3d' name='ball'/></models></group></world>")
+LIGHT = "<lights><light type='directional' dirX='0' dirY='0' dirZ='1'/></lights>"
+
+
+@pytest.fixture
+def scene_file(tmp_path):
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=0.5, slices=16, stacks=8))
+    path = tmp_path / "s.xml"
+    path.write_text(SCENE.format(lights=LIGHT))
+    return path
+
+
+def run(capsys, *argv):
+    code = engine_main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_render_writes_the_window_size_or_the_asked_size(scene_file, tmp_path, capsys):
+    code, out, _ = run(capsys, "render", scene_file, "-o", tmp_path / "a.png")
+    assert code == 0 and "40x30" in out
+    assert Image.open(tmp_path / "a.png").size == (40, 30)
+    code, _, _ = run(capsys, "render", scene_file, "-o", tmp_path / "b.png", "--size", "64x48")
+    assert code == 0 and Image.open(tmp_path / "b.png").size == (64, 48)
+
+
+def test_animation_frames(scene_file, tmp_path, capsys):
+    code, _, err = run(capsys, "render", scene_file, "-o", tmp_path / "a.gif", "--frames", "4",
+                       "--fps", "2")
+    assert code == 0, err
+    gif = Image.open(tmp_path / "a.gif")
+    assert gif.n_frames == 4
+    code, _, _ = run(capsys, "render", scene_file, "-o", tmp_path / "f_%02d.png", "--frames", "3")
+    assert code == 0 and sorted(p.name for p in tmp_path.glob("f_*.png")) == [
+        "f_00.png", "f_01.png", "f_02.png"]
+    frames = [np.asarray(Image.open(tmp_path / f"f_{i:02d}.png")) for i in range(3)]
+    assert not np.array_equal(frames[0], frames[2])  # the ball moves
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--size", "10"], "size must be WIDTHxHEIGHT"),
+    (["--size", "0x10"], "size must be WIDTHxHEIGHT"),
+    (["--time", "nan"], "time must be finite"),
+    (["--backend", "nope"], "unknown backend 'nope'"),
+    (["--frames", "0"], "expected a whole number >= 1"),
+    (["--frames", "2", "-o", "x.mp4"], "an animation is written as .gif"),
+])
+def test_bad_render_arguments(scene_file, tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    if "-o" not in argv:
+        argv = [*argv, "-o", "out.png"]
+    code, _, err = run(capsys, "render", scene_file, *argv)
+    assert code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "out.png").exists() and not (tmp_path / "x.mp4").exists()
+
+
+def test_polygon_modes(scene_file):
+    scene = load_scene(scene_file)
+    lit, _ = render(scene, 0.0, options=RenderOptions(axes=False, curves=False))
+    wire, _ = render(scene, 0.0, options=RenderOptions(polygon="line", axes=False, curves=False))
+    assert len(np.unique(lit.reshape(-1, 3), axis=0)) > 5  # shaded: many grey levels
+    assert set(map(tuple, np.unique(wire.reshape(-1, 3), axis=0))) <= {(0, 0, 0), (255, 255, 255)}
+
+
+def test_auto_polygon_without_lights_is_a_white_wireframe(tmp_path):
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=0.5, slices=16, stacks=8))
+    (tmp_path / "s.xml").write_text(SCENE.format(lights=""))
+    image, _ = render(load_scene(tmp_path / "s.xml"), 0.0, options=RenderOptions(axes=False, curves=False))
+    assert set(map(tuple, np.unique(image.reshape(-1, 3), axis=0))) == {(0, 0, 0), (255, 255, 255)}
+
+
+def test_pick_through_the_rendered_id_buffer(scene_file):
+    scene = load_scene(scene_file)
+    for t, where in ((0.0, (-1, 0)), (1.0, (0, 1))):  # the ball follows its path
+        _, backend = render(scene, t, size=(80, 80))
+        ids = backend.read_ids()
+        ys, xs = np.nonzero(ids)
+        x, y = int(xs.mean()), int(ys.mean())
+        assert scene.pick(x, y, ids).name == "ball"
+        assert np.sign(x - 40) == np.sign(where[0]) or where[0] == 0
+        assert np.sign(40 - y) == np.sign(where[1]) or where[1] == 0
+        assert scene.pick(0, 0, ids) is None
