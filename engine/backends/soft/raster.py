@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 #: Candidate pixels (bounding-box samples) handled per pass, bounding the memory of a pass.
-MAX_CANDIDATES = 1 << 21
+MAX_CANDIDATES = 1 << 19
 
 
 class Fragments:
@@ -56,7 +56,12 @@ def edge_setup(xy: np.ndarray, area2: np.ndarray):
 
 
 def rasterize(xy, z, inv_w, width: int, height: int):
-    """Yield Fragments for triangles already clipped to w > 0 and ordered front-facing."""
+    """Yield Fragments for triangles already clipped to w > 0 and ordered front-facing.
+
+    Candidates are generated per (triangle, pixel row) span: on the row through pixel centres
+    y + 0.5 each edge function is linear in x, so the covered columns are an interval computed
+    in closed form, widened by one pixel each side against rounding and then tested exactly
+    (with the top-left rule).  A big triangle thus costs about its area, not its bounding box's."""
     area2 = screen_area2(xy)
     keep = np.flatnonzero(np.isfinite(area2) & (area2 < 0))
     if not len(keep):
@@ -64,28 +69,45 @@ def rasterize(xy, z, inv_w, width: int, height: int):
     xy, z, inv_w, area2 = xy[keep], z[keep], inv_w[keep], area2[keep]
     lo = np.clip(np.ceil(xy.min(axis=1) - 0.5), 0, [width, height]).astype(np.int64)
     hi = np.clip(np.floor(xy.max(axis=1) - 0.5), -1, [width - 1, height - 1]).astype(np.int64)
-    size = np.maximum(hi - lo + 1, 0)
-    count = size[:, 0] * size[:, 1]
+    rows = np.maximum(hi[:, 1] - lo[:, 1] + 1, 0) * (hi[:, 0] >= lo[:, 0])
     coeff, top_left = edge_setup(xy, area2)
-    order = np.flatnonzero(count > 0)
-    bounds = np.cumsum(count[order])
+    # one entry per (triangle, row): the row's candidate columns [x0, x1]
+    r_tri = np.repeat(np.arange(len(xy)), rows)
+    r_y = lo[r_tri, 1] + np.arange(int(rows.sum())) - np.repeat(np.cumsum(rows) - rows, rows)
+    x0, x1 = _row_spans(coeff[r_tri], r_y + 0.5, lo[r_tri, 0], hi[r_tri, 0])
+    count = np.maximum(x1 - x0 + 1, 0)
+    bounds = np.cumsum(count)
     start = 0
-    while start < len(order):  # passes of at most MAX_CANDIDATES samples (one huge one alone)
-        stop = int(np.searchsorted(bounds, (bounds[start - 1] if start else 0) + MAX_CANDIDATES,
-                                   side="right"))
-        stop = max(stop, start + 1)
-        tris = order[start:stop]
-        yield _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width)
+    while start < len(count):  # passes of at most MAX_CANDIDATES samples
+        base = bounds[start - 1] if start else 0
+        stop = max(int(np.searchsorted(bounds, base + MAX_CANDIDATES, side="right")), start + 1)
+        sel = slice(start, stop)
+        yield _pass(r_tri[sel], r_y[sel], x0[sel], count[sel], keep, coeff, top_left, z, inv_w,
+                    width)
         start = stop
 
 
-def _pass(tris, keep, lo, size, count, coeff, top_left, z, inv_w, width) -> Fragments:
-    n = count[tris]
-    tri = np.repeat(tris, n)
-    local = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
-    w = size[tri, 0]
-    px = lo[tri, 0] + local % w
-    py = lo[tri, 1] + local // w
+def _row_spans(c: np.ndarray, y: np.ndarray, left: np.ndarray, right: np.ndarray):
+    """Columns [x0, x1] (R,) whose centres may satisfy every lambda_i >= 0 on row centre y, from
+    c (R, 3, 3) = A, B, C per edge; one pixel of margin each side, clamped to [left, right]."""
+    a = c[:, :, 0]
+    rest = c[:, :, 1] * y[:, None] + c[:, :, 2]  # lambda_i = a x + rest
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = -rest / a
+    lower = np.where(a > 0, root, -np.inf).max(axis=1)
+    upper = np.where(a < 0, root, np.inf).min(axis=1)
+    empty = ((a == 0) & (rest < 0)).any(axis=1)
+    x0 = np.maximum(np.ceil(np.nan_to_num(lower, nan=np.inf, neginf=-1e18) - 0.5) - 1, left)
+    x1 = np.minimum(np.floor(np.nan_to_num(upper, nan=-np.inf, posinf=1e18) - 0.5) + 1, right)
+    x1 = np.where(empty, x0 - 1, x1)
+    return x0.astype(np.int64), x1.astype(np.int64)
+
+
+def _pass(tri_r, y_r, x0_r, count_r, keep, coeff, top_left, z, inv_w, width) -> Fragments:
+    tri = np.repeat(tri_r, count_r)
+    px = np.repeat(x0_r, count_r) + (np.arange(int(count_r.sum()))
+                                     - np.repeat(np.cumsum(count_r) - count_r, count_r))
+    py = np.repeat(y_r, count_r)
     sx, sy = px + 0.5, py + 0.5
     c = coeff[tri]  # (F, 3, 3)
     lam = c[:, :, 0] * sx[:, None] + c[:, :, 1] * sy[:, None] + c[:, :, 2]
