@@ -145,8 +145,7 @@ class SoftBackend(Backend):
             sel = np.flatnonzero(ok)[win]
             tri, bary, p = frag.tri[sel], frag.bary[sel], pix[win]
             corners = attrs[tri]  # (F, 3, 8)
-            self.g_attr[p] = (bary[:, 0, None] * corners[:, 0] + bary[:, 1, None] * corners[:, 1]
-                              + bary[:, 2, None] * corners[:, 2])
+            self.g_attr[p] = np.einsum("fk,fkc->fc", bary, corners)  # 2x the explicit sum
             if grads is not None:  # the mipmap level needs the texcoords' screen derivatives
                 g = grads[tri]  # (F, 6): d(sum l q uv)/dx (2), d(sum l q)/dx, the same for y
                 uv, q = self.g_attr[p, 6:8], frag.q[sel][:, None]

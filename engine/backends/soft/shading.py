@@ -34,27 +34,34 @@ def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.
     if not len(lights):
         return base * tex_rgb if tex_rgb is not None else base.copy()
     n, _ = normalize(normal, fallback=(0.0, 0.0, 0.0))
-    v, _ = normalize(camera - pos, fallback=(0.0, 0.0, 0.0))
-    diffuse = np.zeros_like(pos)
-    specular = np.zeros_like(pos)
+    v = None
+    lambert = np.zeros(len(pos))      # sum over lights of max(N.L, 0): Kd is common to all
+    specular = None
     shiny = shininess > 0
     for kind, lpos, ldir, cos_cut in zip(lights.kind.tolist(), lights.position,
                                          lights.direction, lights.cos_cutoff.tolist()):
         if kind == 0:
-            l = np.broadcast_to(ldir, pos.shape)
-            lit = np.ones(len(pos), dtype=bool)
+            l = ldir  # one direction for every fragment
+            ndl = n @ ldir
         else:
             l, _ = normalize(lpos - pos, fallback=(0.0, 0.0, 0.0))
-            lit = (l @ -ldir > cos_cut) if kind == 2 else np.ones(len(pos), dtype=bool)
-        ndl = np.einsum("ij,ij->i", n, l)
-        on = lit & (ndl > 0)
-        diffuse += kd * np.where(on, ndl, 0.0)[:, None]
+            ndl = np.einsum("ij,ij->i", n, l)
+        on = ndl > 0
+        if kind == 2:
+            on &= (l @ -ldir) > cos_cut
+        lambert += np.where(on, ndl, 0.0)
         spec_on = on & shiny
         if spec_on.any():
+            if v is None:
+                v, _ = normalize(camera - pos, fallback=(0.0, 0.0, 0.0))
+                specular = np.zeros_like(pos)
             r = 2 * ndl[:, None] * n - l  # reflect(-L, N)
             vr = np.maximum(np.einsum("ij,ij->i", v, r), 0.0)
             power = np.where(spec_on, vr ** np.where(spec_on, shininess, 1.0), 0.0)
             specular += ks * power[:, None]
+    diffuse = kd * lambert[:, None]
+    if specular is None:
+        specular = 0.0
     if tex_rgb is not None:
         return tex_rgb * (base + diffuse) + specular
     return base + diffuse + specular
