@@ -135,20 +135,22 @@ class SoftBackend(Backend):
     def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
         grads = _uv_gradients(xy, inv_w, attrs[:, :, _UV]) if batch.texture >= 0 else None
         for frag in rasterize(xy, z, inv_w, self.width, self.height):
-            ok = (frag.depth >= 0) & (frag.depth <= 1)
+            ok = (frag.depth >= 0) & (frag.depth <= 1)  # beyond the far plane: dropped
+            if ok.all():
+                ok = slice(None)
             pix, depth = frag.pix[ok], frag.depth[ok]
             np.minimum.at(self.depth, pix, depth)
             win = np.flatnonzero(depth <= self.depth[pix])
             owner = self._owner
             owner[pix[win]] = win  # one fragment per pixel (the last of equals, as LEQUAL)
             win = win[owner[pix[win]] == win]
-            sel = np.flatnonzero(ok)[win]
+            sel = win if isinstance(ok, slice) else np.flatnonzero(ok)[win]
             tri, bary, p = frag.tri[sel], frag.bary[sel], pix[win]
-            corners = attrs[tri]  # (F, 3, 8)
-            self.g_attr[p] = np.einsum("fk,fkc->fc", bary, corners)  # 2x the explicit sum
+            interp = np.einsum("fk,fkc->fc", bary, attrs[tri])  # 2x faster than the explicit sum
+            self.g_attr[p] = interp
             if grads is not None:  # the mipmap level needs the texcoords' screen derivatives
                 g = grads[tri]  # (F, 6): d(sum l q uv)/dx (2), d(sum l q)/dx, the same for y
-                uv, q = self.g_attr[p, 6:8], frag.q[sel][:, None]
+                uv, q = interp[:, 6:8], frag.q[sel][:, None]
                 self.g_duv[p, 0:2] = (g[:, 0:2] - uv * g[:, 2:3]) / q
                 self.g_duv[p, 2:4] = (g[:, 3:5] - uv * g[:, 5:6]) / q
             instance = inst[tri]
