@@ -16,13 +16,15 @@ from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
-from engine.core.frame import FrameData
+from engine.core.frame import FrameData, LightData
 
 log = logging.getLogger("engine.backends")
 
 #: Triangles per vertex-stage chunk (instances are grouped up to this many).
 TRIANGLES_PER_CHUNK = 1 << 17
 WIRE_COLOR = (1.0, 1.0, 1.0)
+#: Pixels shaded per block.
+SHADE_BLOCK = 1 << 17
 # varyings per corner: world position (3), normal (3), texcoord (2)
 _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
 
@@ -60,7 +62,8 @@ class SoftBackend(Backend):
             self._batch_base = int(self._material_base[number])
             for lo, hi in _instance_chunks(len(batch.models), self.meshes[batch.mesh].triangle_count):
                 with np.errstate(over="ignore", invalid="ignore"):  # checked just below
-                    clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv)
+                    clip, attrs, inst = self._vertex_stage(batch, lo, hi, pv,
+                                                           frame.camera_position)
                 finite = np.isfinite(clip).all(axis=(1, 2)) & np.isfinite(attrs).all(axis=(1, 2))
                 if not finite.all():  # e.g. an overflowing transform: skip, say so once
                     if batch.mesh not in self._warned:
@@ -100,29 +103,30 @@ class SoftBackend(Backend):
         self.color = np.tile(np.asarray(frame.clear_color, np.float32), (n, 1))
         self.depth = np.ones(n, dtype=np.float64)
         self.ids = np.zeros(n, dtype=np.uint32)
-        # visibility buffer: what is nearest in each pixel, shaded once at the end
-        self.g_attr = np.zeros((n, 8))
-        self.g_duv = np.zeros((n, 4))
+        # visibility buffer: what is nearest in each pixel, shaded once at the end.  float32 at
+        # this raster boundary; positions relative to the camera, so large worlds keep precision.
+        self.g_attr = np.zeros((n, 8), dtype=np.float32)
+        self.g_duv = np.zeros((n, 4), dtype=np.float32)
         # per pixel: the winning instance as a row of the frame's material table, and texture
-        self.g_material = np.zeros(n, dtype=np.int64)
-        self.g_texture = np.full(n, -1, dtype=np.int64)
+        self.g_material = np.zeros(n, dtype=np.int32)
+        self.g_texture = np.full(n, -1, dtype=np.int32)
         self._materials = np.concatenate([b.materials for b in frame.batches]) \
             if frame.batches else np.zeros((0, 13))
         self._material_base = np.cumsum([0] + [len(b.materials) for b in frame.batches])
         self.g_covered = np.zeros(n, dtype=bool)
         # scratch: which fragment of a pass owns each pixel (only entries it writes are read)
-        self._owner = np.empty(n, dtype=np.int64)
+        self._owner = np.empty(n, dtype=np.int32)
 
-    def _vertex_stage(self, batch, lo: int, hi: int, pv: np.ndarray):
+    def _vertex_stage(self, batch, lo: int, hi: int, pv: np.ndarray, eye: np.ndarray):
         """Corners of every triangle of instances lo..hi: clip (T, 3, 4), varyings (T, 3, 8),
-        instance (T,).  World space in float64."""
+        instance (T,).  float64; the varying position is relative to the eye."""
         mesh = self.meshes[batch.mesh]
         m = batch.models[lo:hi]
         world = np.einsum("nij,vj->nvi", m[:, :3, :3], mesh.positions) + m[:, None, :3, 3]
         clip = np.einsum("ij,nvj->nvi", pv[:, :3], world) + pv[:, 3]
         v = mesh.vertex_count
         var = np.zeros((len(m), v, 8))
-        var[..., _POS] = world
+        var[..., _POS] = world - eye
         if mesh.normals is not None:
             var[..., _NRM] = np.einsum("nij,vj->nvi", cofactor3(m[:, :3, :3]), mesh.normals)
         if mesh.texcoords is not None:
@@ -160,27 +164,39 @@ class SoftBackend(Backend):
             self.g_covered[p] = True
 
     def _shade(self, frame: FrameData) -> None:
-        """Shade every covered pixel once.  An untextured pixel is the textured formula with a
-        white texel: tex (Ka + Ke + sum D) + sum S = Ka + Ke + sum D + sum S when tex = 1."""
+        """Shade every covered pixel once, in blocks (bounded memory at any resolution).
+
+        An untextured pixel is the textured formula with a white texel:
+        tex (Ka + Ke + sum D) + sum S = Ka + Ke + sum D + sum S when tex = 1.  Positions are
+        relative to the camera, so the camera sits at the origin and the lights move with it."""
+        lights = frame.lights
+        if len(lights):
+            lights = LightData(lights.kind, lights.position - frame.camera_position,
+                               lights.direction, lights.cos_cutoff)
+        covered = np.flatnonzero(self.g_covered)
+        for start in range(0, len(covered), SHADE_BLOCK):
+            px = covered[start:start + SHADE_BLOCK]
+            attr = self.g_attr[px].astype(np.float64)
+            tex = self._texels(px, attr[:, _UV])
+            self.color[px] = shade(attr[:, _POS], attr[:, _NRM],
+                                   self._materials[self.g_material[px]], np.zeros(3), lights, tex)
+
+    def _texels(self, px: np.ndarray, uv: np.ndarray):
+        """Texture colours (P, 3) of pixels px (white where untextured), or None if none is."""
         from engine.backends.soft.texture import lod_from_derivatives, sample
 
-        px = np.flatnonzero(self.g_covered)
-        if not len(px):
-            return
         tex_ids = self.g_texture[px]
-        tex = None
-        if (tex_ids >= 0).any():
-            tex = np.ones((len(px), 3))
-            for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
-                sel = np.flatnonzero(tex_ids == handle)
-                chain = self.textures[handle]
-                uv, duv = self.g_attr[px[sel], 6:8], self.g_duv[px[sel]]
-                lod = lod_from_derivatives(duv[:, 0], duv[:, 1], duv[:, 2], duv[:, 3],
-                                           chain.width, chain.height)
-                tex[sel] = sample(chain, uv[:, 0], uv[:, 1], lod)
-        attr = self.g_attr[px]
-        self.color[px] = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
-                               frame.camera_position, frame.lights, tex)
+        if not (tex_ids >= 0).any():
+            return None
+        tex = np.ones((len(px), 3))
+        for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
+            sel = np.flatnonzero(tex_ids == handle)
+            chain = self.textures[handle]
+            duv = self.g_duv[px[sel]]
+            lod = lod_from_derivatives(duv[:, 0], duv[:, 1], duv[:, 2], duv[:, 3],
+                                       chain.width, chain.height)
+            tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], lod)
+        return tex
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
         keep, q0, q1 = clip_segments(p0, p1)
