@@ -65,3 +65,25 @@ def test_original_engine_renders(shared, name):
                                      / f"prof_{name}.png").convert("RGB"))
     image, _ = render(load_scene(xml), 0.0)
     assert metrics.mae(image, original, metrics.corner_mask(512, 512)) <= 1.0
+
+
+def test_animated_teacher_scene_at_its_capture_time(shared, scratch):
+    """test_3_1 animates everything (its parent group spins every 3 s, the teapot loops in 10 s),
+    and the screenshot's time is unknown: find the time that explains it best -- coarsely at
+    128x128 over the 30 s period of the whole scene, then to 0.01 s -- and compare there."""
+    xml, png, ref_name = _paths(shared, "test_3_1")
+    reference = metrics.load_reference(png, ref_name)
+    mask = metrics.corner_mask(512, 512)
+    scene = load_scene(regenerate_scene(xml, scratch, shared / "seed-tests" / "models"))
+    small = metrics.foreground(reference).reshape(128, 4, 128, 4).any(axis=(1, 3))
+
+    def mismatch(t):
+        image, _ = render(scene, t, size=(128, 128))
+        return int((metrics.foreground(image) != small).sum())
+
+    coarse = min(np.arange(0.0, 30.0, 0.1), key=mismatch)
+    best = min(np.arange(coarse - 0.1, coarse + 0.1, 0.01),
+               key=lambda t: metrics.compare(render(scene, t)[0], reference, mask)["chamfer"])
+    figures = metrics.compare(render(scene, best)[0], reference, mask)
+    print(f"test_3_1 at t = {best:.2f} s: MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
+    assert figures["mae"] <= 3.0 and figures["chamfer"] <= 1.0
