@@ -143,11 +143,7 @@ class SoftBackend(Backend):
             if ok.all():
                 ok = slice(None)
             pix, depth = frag.pix[ok], frag.depth[ok]
-            np.minimum.at(self.depth, pix, depth)
-            win = np.flatnonzero(depth <= self.depth[pix])
-            owner = self._owner
-            owner[pix[win]] = win  # one fragment per pixel (the last of equals, as LEQUAL)
-            win = win[owner[pix[win]] == win]
+            win = self._depth_test(pix, depth)
             sel = win if isinstance(ok, slice) else np.flatnonzero(ok)[win]
             tri, bary, p = frag.tri[sel], frag.bary[sel], pix[win]
             interp = np.einsum("fk,fkc->fc", bary, attrs[tri])  # 2x faster than the explicit sum
@@ -162,6 +158,14 @@ class SoftBackend(Backend):
             self.g_texture[p] = batch.texture
             self.ids[p] = batch.ids[instance]
             self.g_covered[p] = True
+
+    def _depth_test(self, pix: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        """Depth-test fragments (less-or-equal) into the depth buffer; returns the indices of
+        the one fragment per pixel that now owns it (of equal depths, the last, as GL_LEQUAL)."""
+        np.minimum.at(self.depth, pix, depth)
+        win = np.flatnonzero(depth <= self.depth[pix])
+        self._owner[pix[win]] = win
+        return win[self._owner[pix[win]] == win]
 
     def _shade(self, frame: FrameData) -> None:
         """Shade every covered pixel once, in blocks (bounded memory at any resolution).
@@ -206,11 +210,7 @@ class SoftBackend(Backend):
         a, za = _to_screen(q0, w, h)
         b, zb = _to_screen(q1, w, h)
         pix, depth, seg = rasterize_lines(a, b, za, zb, w, h)
-        np.minimum.at(self.depth, pix, depth)
-        win = np.flatnonzero(depth <= self.depth[pix])
-        owner = self._owner
-        owner[pix[win]] = win
-        win = win[owner[pix[win]] == win]
+        win = self._depth_test(pix, depth)
         self.color[pix[win]] = colors[keep[seg[win]]]
         if ids is not None:
             self.ids[pix[win]] = ids[keep[seg[win]]]
