@@ -148,6 +148,10 @@ def cmd_render(args) -> int:
                             bounds=args.bounds, normals=args.normals,
                             cull_back=not args.no_cull)
     scene, _, _ = _load(args)
+    if args.backend == "auto":
+        from engine.backends import choose
+
+        print(f"engine: {choose('auto')[1]}", file=sys.stderr)
     if args.frames > 1 or "%" in args.output.name:
         from engine.render.offscreen import render_animation
 
@@ -161,10 +165,10 @@ def cmd_render(args) -> int:
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
               f"{args.time:g} s ({args.backend} backend)")
         return 0
-    image, _ = render(scene, args.time, args.size, options, backend=args.backend)
+    image, used = render(scene, args.time, args.size, options, backend=args.backend)
     save_image(image, args.output)
     print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
-          f"{scene.drawn_models}/{scene.total_models} models drawn ({args.backend} backend)")
+          f"{scene.drawn_models}/{scene.total_models} models drawn ({used.name} backend)")
     return 0
 
 
