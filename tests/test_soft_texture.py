@@ -161,6 +161,11 @@ def test_mip_level_sizes():
     assert all(lv.dtype == np.float32 for lv in chain.levels)
 
 
+#: Mip levels are stored as 8-bit RGB (as an RGB8 texture's are in OpenGL): a level is the
+#: rounded average of the level above, within half a step of 1/255.
+QUANT = 0.5 / 255 + 1e-6
+
+
 def test_even_levels_are_2x2_box_averages_and_alpha_is_dropped():
     img = random_image(8, 16, seed=5)
     img[..., 3] = np.random.default_rng(0).integers(0, 256, img.shape[:2])
@@ -173,7 +178,7 @@ def test_even_levels_are_2x2_box_averages_and_alpha_is_dropped():
             box = (prev[:, 0::2] + prev[:, 1::2]) / 2
         else:
             box = prev.reshape(h, 2, w, 2, 3).mean(axis=(1, 3))
-        np.testing.assert_allclose(chain.levels[k], box, atol=1e-6)
+        np.testing.assert_allclose(chain.levels[k], box, atol=QUANT)
 
 
 def area_average(level: np.ndarray, m_h: int, m_w: int) -> np.ndarray:
@@ -190,11 +195,12 @@ def test_odd_levels_are_area_averages(h, w):
     for k in range(1, chain.num_levels):
         prev = np.asarray(chain.levels[k - 1])
         m_w, m_h = chain.sizes[k]
-        np.testing.assert_allclose(chain.levels[k], area_average(prev, m_h, m_w), atol=1e-6)
+        np.testing.assert_allclose(chain.levels[k], area_average(prev, m_h, m_w), atol=QUANT)
     # 5 -> 2 along s uses the weights (1, 1, 0.5)/2.5 and (0.5, 1, 1)/2.5
     row = np.arange(5, dtype=np.uint8)[None, :, None].repeat(3, 2) * 50
     lvl1 = np.asarray(MipChain(rgba(row.repeat(2, 0))).levels[1])[0, :, 0] * 255
-    np.testing.assert_allclose(lvl1, [(0 + 50 + 50) / 2.5, (50 + 150 + 200) / 2.5], atol=1e-4)
+    np.testing.assert_allclose(lvl1, np.rint([(0 + 50 + 50) / 2.5, (50 + 150 + 200) / 2.5]),
+                               atol=1e-4)
 
 
 def test_constant_texture_is_constant_at_any_lod():
@@ -216,7 +222,8 @@ def test_lod_beyond_the_last_level_uses_the_1x1_level():
     mean = img[..., :3].reshape(-1, 3).mean(0) / 255
     for lod in (4.0, 4.5, 100.0):
         out = sample(chain, np.array([0.1, 0.9]), np.array([0.7, 0.2]), lod)
-        np.testing.assert_allclose(out, [mean, mean], atol=1e-6)
+        # each of the 4 levels below level 0 rounds once to 8 bits
+        np.testing.assert_allclose(out, [mean, mean], atol=4 * QUANT)
 
 
 def test_trilinear_halfway_is_the_mean_of_the_two_levels():

@@ -102,16 +102,17 @@ def _reduce_axis0(img: np.ndarray) -> np.ndarray:
 class MipChain:
     """A texture's mip chain, built once from its (height, width, 4|3) uint8 image.
 
-    ``levels[k]`` is an (h_k, w_k, 3) float32 RGB array in [0, 1], bottom row first (a read-only
-    view into the atlas); ``sizes[k]`` is (w_k, h_k).
+    ``levels[k]`` is an (h_k, w_k, 3) float32 RGB array in [0, 1], bottom row first (computed
+    from the atlas on request); ``sizes[k]`` is (w_k, h_k).
 
-    For sampling, all levels live in one flat (texels, 4) float32 ``atlas`` (RGB plus a zero pad,
-    so a texel is one 16-byte element: one gather per texel, one cache line touched), each level
+    Levels are filtered in float32 and stored as 8-bit RGB, as an RGB8 texture's mipmaps are in
+    OpenGL.  For sampling, all levels live in one flat (texels, 4) uint8 ``atlas`` (RGB plus a
+    zero pad, so a texel is one 4-byte element: one gather per texel), each level
     with a one-texel GL_REPEAT border on all four sides: level k occupies an (h_k + 2) x (w_k + 2)
     block starting at row ``offsets[k]``, where padded texel (ii, jj) holds level texel
     ((ii - 1) mod w_k, (jj - 1) mod h_k).  A bilinear footprint then never needs an index wrap:
     its four texels are ``base``, ``base + 1``, ``base + pitch`` and ``base + pitch + 1`` with
-    ``pitch = w_k + 2``.  Memory: 16 bytes per texel, about 21 bytes per level-0 texel in all.
+    ``pitch = w_k + 2``.  Memory: 4 bytes per texel, about 5.4 bytes per level-0 texel in all.
     """
 
     def __init__(self, image: np.ndarray):
@@ -127,7 +128,7 @@ class MipChain:
         self.pitches = self.widths + 2
         self._widths_f = self.widths.astype(np.float32)
         self._heights_f = self.heights.astype(np.float32)
-        self.atlas = np.zeros((sum(counts), 4), dtype=np.float32)
+        self.atlas = np.zeros((sum(counts), 4), dtype=np.uint8)
 
         if image.dtype == np.uint8:
             level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
@@ -135,7 +136,7 @@ class MipChain:
             level = np.asarray(image[..., :3], dtype=np.float32)
         else:
             raise TypeError(f"expected a uint8 (or float in [0, 1]) image, got {image.dtype}")
-        self.levels = []
+        self._counts = counts
         for k, (lw, lh) in enumerate(self.sizes):
             if k:
                 level = _reduce_axis0(level)                                          # rows (t)
@@ -143,14 +144,23 @@ class MipChain:
             assert level.shape[:2] == (lh, lw)
             block = self.atlas[self.offsets[k]:self.offsets[k] + counts[k]]
             block = block.reshape(lh + 2, lw + 2, 4)
-            block[..., :3] = np.pad(level, ((1, 1), (1, 1), (0, 0)), mode="wrap")
-            level = block[1:-1, 1:-1, :3]
-            self.levels.append(level)
+            quantised = np.rint(np.clip(level, 0.0, 1.0) * 255.0).astype(np.uint8)
+            block[..., :3] = np.pad(quantised, ((1, 1), (1, 1), (0, 0)), mode="wrap")
+            level = quantised.astype(np.float32) * np.float32(1.0 / 255.0)  # filter what is stored
         # Read-only: the borders must stay copies of the levels they wrap.
         self.atlas.flags.writeable = False
-        for level in self.levels:
+        self._texels = self.atlas.view(np.uint32).reshape(-1)  # one element per texel
+
+    @property
+    def levels(self) -> list[np.ndarray]:
+        """The levels as read-only (h_k, w_k, 3) float32 arrays in [0, 1] (made on request)."""
+        out = []
+        for k, (lw, lh) in enumerate(self.sizes):
+            block = self.atlas[self.offsets[k]:self.offsets[k] + self._counts[k]]
+            level = block.reshape(lh + 2, lw + 2, 4)[1:-1, 1:-1, :3].astype(np.float32) / 255
             level.flags.writeable = False
-        self._texels = self.atlas.view(np.complex128).reshape(-1)  # one element per texel
+            out.append(level)
+        return out
 
     @property
     def width(self) -> int:
@@ -237,13 +247,14 @@ def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, out: np.nd
     tmp = np.empty(n, dtype=np.float32)
     # (1-a) T0 + a T1 weights: exact at a = 0 and a = 1 (a texel centre returns the texel).
     # Taps: lower-left at base, lower-right base + 1, upper-left base + pitch, upper-right + 1.
-    taps = ((None, a1 * b1), (1, a * b1), (pitch - 1, a1 * b), (1, a * b))
+    k = np.float32(1.0 / 255.0)  # the 8-bit texels' scale, folded into the weights
+    taps = ((None, a1 * b1 * k), (1, a * b1 * k), (pitch - 1, a1 * b * k), (1, a * b * k))
     for t, (step, weight) in enumerate(taps):
         if step is not None:
             base += step
         # One 16-byte gather per texel (np.take without out= is the fast path), then the RGB
         # columns as strided views.
-        rgba = np.take(texels, base).view(np.float32).reshape(n, 4)
+        rgba = np.take(texels, base).view(np.uint8).reshape(n, 4)
         for c in range(3):
             if t == 0 and not accumulate:
                 np.multiply(rgba[:, c], weight, out=out[c])
