@@ -24,7 +24,7 @@ log = logging.getLogger("engine.backends")
 TRIANGLES_PER_CHUNK = 1 << 17
 WIRE_COLOR = (1.0, 1.0, 1.0)
 #: Pixels shaded per block.
-SHADE_BLOCK = 1 << 17
+SHADE_BLOCK = 1 << 16
 # varyings per corner: world position (3), normal (3), texcoord (2)
 _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
 
@@ -101,12 +101,13 @@ class SoftBackend(Backend):
     def _clear(self, frame: FrameData) -> None:
         n = self.width * self.height
         self.color = np.tile(np.asarray(frame.clear_color, np.float32), (n, 1))
-        self.depth = np.ones(n, dtype=np.float64)
+        self.depth = np.ones(n, dtype=np.float32)  # 24 mantissa bits, like a GL depth buffer
         self.ids = np.zeros(n, dtype=np.uint32)
         # visibility buffer: what is nearest in each pixel, shaded once at the end.  float32 at
         # this raster boundary; positions relative to the camera, so large worlds keep precision.
         self.g_attr = np.zeros((n, 8), dtype=np.float32)
-        self.g_duv = np.zeros((n, 4), dtype=np.float32)
+        textured = any(b.texture >= 0 for b in frame.batches)  # derivatives only when sampled
+        self.g_duv = np.zeros((n if textured else 0, 4), dtype=np.float32)
         # per pixel: the winning instance as a row of the frame's material table, and texture
         self.g_material = np.zeros(n, dtype=np.int32)
         self.g_texture = np.full(n, -1, dtype=np.int32)
@@ -162,6 +163,7 @@ class SoftBackend(Backend):
     def _depth_test(self, pix: np.ndarray, depth: np.ndarray) -> np.ndarray:
         """Depth-test fragments (less-or-equal) into the depth buffer; returns the indices of
         the one fragment per pixel that now owns it (of equal depths, the last, as GL_LEQUAL)."""
+        depth = depth.astype(np.float32)
         np.minimum.at(self.depth, pix, depth)
         win = np.flatnonzero(depth <= self.depth[pix])
         self._owner[pix[win]] = win
@@ -218,11 +220,13 @@ class SoftBackend(Backend):
     # ------------------------------------------------------------------ read back
 
     def read_color(self) -> np.ndarray:
-        rgb = np.clip(self.color.reshape(self.height, self.width, 3), 0.0, 1.0)
-        return np.round(rgb * 255.0).astype(np.uint8)
+        rgb = np.clip(self.color.reshape(self.height, self.width, 3), 0.0, 1.0)  # one copy
+        rgb *= 255.0
+        np.rint(rgb, out=rgb)
+        return rgb.astype(np.uint8)
 
     def read_depth(self) -> np.ndarray:
-        return self.depth.reshape(self.height, self.width).astype(np.float32)
+        return self.depth.reshape(self.height, self.width).copy()
 
     def read_ids(self) -> np.ndarray:
         return self.ids.reshape(self.height, self.width).copy()

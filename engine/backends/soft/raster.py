@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 #: Candidate pixels (bounding-box samples) handled per pass, bounding the memory of a pass.
-MAX_CANDIDATES = 1 << 18
+MAX_CANDIDATES = 1 << 17
 
 
 class Fragments:
