@@ -25,7 +25,7 @@ sys.path.insert(0, str(REPO))
 
 from engine.core.frame import LightData, RenderOptions  # noqa: E402
 from engine.ecs import load_scene  # noqa: E402
-from engine.render.offscreen import render  # noqa: E402
+from engine.render.offscreen import render, render_frame  # noqa: E402
 from engine.render.reference import regenerate_scene  # noqa: E402
 
 SHARED = REPO.parent / "shared"
@@ -38,7 +38,7 @@ def frame_ms(scene, size, frames, options=None):
     times = []
     for i in range(frames):
         start = time.perf_counter()
-        _, backend = render(scene, 0.01 * i, size, options)
+        backend = render_frame(scene, 0.01 * i, size, options)
         times.append(time.perf_counter() - start)
     return 1e3 * float(np.median(times)), backend
 

@@ -142,7 +142,7 @@ def _positive(text: str) -> float:
 
 def cmd_render(args) -> int:
     from engine.core.frame import RenderOptions
-    from engine.render.offscreen import render, save_image
+    from engine.render.offscreen import render_frame, save_image
 
     options = RenderOptions(polygon=args.polygon, axes=not args.no_axes, curves=not args.no_curves,
                             bounds=args.bounds, normals=args.normals,
@@ -165,7 +165,8 @@ def cmd_render(args) -> int:
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
               f"{args.time:g} s ({args.backend} backend)")
         return 0
-    image, used = render(scene, args.time, args.size, options, backend=args.backend)
+    used = render_frame(scene, args.time, args.size, options, backend=args.backend)
+    image = used.read_color()
     save_image(image, args.output)
     print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
           f"{scene.drawn_models}/{scene.total_models} models drawn ({used.name} backend)")

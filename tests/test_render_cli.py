@@ -10,7 +10,7 @@ from engine.cli import main as engine_main
 from engine.core.frame import RenderOptions
 from engine.ecs import load_scene
 from engine.io import write_3d
-from engine.render.offscreen import render
+from engine.render.offscreen import render, render_frame
 from generator.registry import default_registry
 
 SCENE = ("<world><window width='40' height='30'/><camera><position x='0' y='0' z='6'/>"
@@ -75,8 +75,8 @@ def test_bad_render_arguments(scene_file, tmp_path, capsys, monkeypatch, argv, m
 
 def test_polygon_modes(scene_file):
     scene = load_scene(scene_file)
-    lit, _ = render(scene, 0.0, options=RenderOptions(axes=False, curves=False))
-    wire, _ = render(scene, 0.0, options=RenderOptions(polygon="line", axes=False, curves=False))
+    lit = render(scene, 0.0, options=RenderOptions(axes=False, curves=False))
+    wire = render(scene, 0.0, options=RenderOptions(polygon="line", axes=False, curves=False))
     assert len(np.unique(lit.reshape(-1, 3), axis=0)) > 5  # shaded: many grey levels
     assert set(map(tuple, np.unique(wire.reshape(-1, 3), axis=0))) <= {(0, 0, 0), (255, 255, 255)}
 
@@ -84,14 +84,14 @@ def test_polygon_modes(scene_file):
 def test_auto_polygon_without_lights_is_a_white_wireframe(tmp_path):
     write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=0.5, slices=16, stacks=8))
     (tmp_path / "s.xml").write_text(SCENE.format(lights=""))
-    image, _ = render(load_scene(tmp_path / "s.xml"), 0.0, options=RenderOptions(axes=False, curves=False))
+    image = render(load_scene(tmp_path / "s.xml"), 0.0, options=RenderOptions(axes=False, curves=False))
     assert set(map(tuple, np.unique(image.reshape(-1, 3), axis=0))) == {(0, 0, 0), (255, 255, 255)}
 
 
 def test_pick_through_the_rendered_id_buffer(scene_file):
     scene = load_scene(scene_file)
     for t, where in ((0.0, (-1, 0)), (1.0, (0, 1))):  # the ball follows its path
-        _, backend = render(scene, t, size=(80, 80))
+        backend = render_frame(scene, t, size=(80, 80))
         ids = backend.read_ids()
         ys, xs = np.nonzero(ids)
         x, y = int(xs.mean()), int(ys.mean())

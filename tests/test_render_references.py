@@ -15,7 +15,7 @@ from PIL import Image
 
 from engine.ecs import load_scene
 from engine.render import metrics
-from engine.render.offscreen import render
+from engine.render.offscreen import render, render_frame
 from engine.render.reference import regenerate_scene
 
 # scene -> (MAE bound, chamfer bound or None); the targets
@@ -49,7 +49,7 @@ def test_teacher_reference(shared, scratch, name):
     reference, valid = metrics.load_reference(png, ref_name, return_valid=True)
     mask = metrics.corner_mask(*reference.shape[:2]) & valid
     scene = load_scene(regenerate_scene(xml, scratch, shared / "seed-tests" / "models"))
-    image, _ = render(scene, 0.0)
+    image = render(scene, 0.0)
     figures = metrics.compare(image, reference, mask)
     max_mae, max_chamfer = TEACHER_BOUNDS[name]
     print(f"{name}: MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
@@ -63,7 +63,7 @@ def test_original_engine_renders(shared, name):
     xml, _, _ = _paths(shared, name)
     original = np.asarray(Image.open(shared / "seed-tests" / "original-renders"
                                      / f"prof_{name}.png").convert("RGB"))
-    image, _ = render(load_scene(xml), 0.0)
+    image = render(load_scene(xml), 0.0)
     assert metrics.mae(image, original, metrics.corner_mask(512, 512)) <= 1.0
 
 
@@ -78,12 +78,12 @@ def test_animated_teacher_scene_at_its_capture_time(shared, scratch):
     small = metrics.foreground(reference).reshape(128, 4, 128, 4).any(axis=(1, 3))
 
     def mismatch(t):
-        image, _ = render(scene, t, size=(128, 128))
+        image = render(scene, t, size=(128, 128))
         return int((metrics.foreground(image) != small).sum())
 
     coarse = min(np.arange(0.0, 30.0, 0.1), key=mismatch)
     best = min(np.arange(coarse - 0.1, coarse + 0.1, 0.01),
-               key=lambda t: metrics.compare(render(scene, t)[0], reference, mask)["chamfer"])
-    figures = metrics.compare(render(scene, best)[0], reference, mask)
+               key=lambda t: metrics.compare(render(scene, t), reference, mask)["chamfer"])
+    figures = metrics.compare(render(scene, best), reference, mask)
     print(f"test_3_1 at t = {best:.2f} s: MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
     assert figures["mae"] <= 3.0 and figures["chamfer"] <= 1.0

@@ -1,4 +1,7 @@
-"""Rendering a Scene to an image, headless: ``render(scene, t, size, options, backend)``.
+"""Rendering a Scene to an image, headless.
+
+    render(scene, t, size, options, backend)        -> (h, w, 3) uint8 RGB, top row first
+    render_frame(scene, t, size, options, backend)  -> the backend, to read colour, depth, ids
 
 The backend instance is kept on the scene per (name, size), so meshes and textures are uploaded
 once however many frames are rendered.
@@ -29,20 +32,23 @@ def backend_for(scene, name: str, width: int, height: int):
     return cache[key]
 
 
-def render(scene, t: float = 0.0, size: tuple[int, int] | None = None,
-           options: RenderOptions | None = None, backend: str = "soft"):
-    """The scene at time t as an (height, width, 3) uint8 RGB array, top row first.
-
-    Returns the backend too, so callers can read its depth and id buffers:
-    ``image, backend = render(scene, 2.0)``.
-    """
+def render_frame(scene, t: float = 0.0, size: tuple[int, int] | None = None,
+                 options: RenderOptions | None = None, backend: str = "soft"):
+    """Update the scene to time t and draw it; returns the backend, whose ``read_color``,
+    ``read_depth`` and ``read_ids`` give the buffers (e.g. for ``scene.pick``)."""
     width, height = size or scene.window
     scene.aspect = width / height
     scene.update(t)
     frame = build_frame(scene, width, height, options)
     target = backend_for(scene, backend, width, height)
     target.draw(frame)
-    return target.read_color(), target
+    return target
+
+
+def render(scene, t: float = 0.0, size: tuple[int, int] | None = None,
+           options: RenderOptions | None = None, backend: str = "soft") -> np.ndarray:
+    """The scene at time t as an (height, width, 3) uint8 RGB array, top row first."""
+    return render_frame(scene, t, size, options, backend).read_color()
 
 
 def to_image(rgb: np.ndarray):
@@ -70,7 +76,7 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
     pattern = "%" in os.path.basename(path)
     images = []
     for i in range(frames):
-        rgb, _ = render(scene, start + i / fps, size, options, backend)
+        rgb = render(scene, start + i / fps, size, options, backend)
         if pattern:
             save_image(rgb, path % i)
         else:
