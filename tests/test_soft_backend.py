@@ -191,3 +191,29 @@ def test_non_finite_triangles_are_skipped_with_one_warning(caplog):
         b.draw(frame([batch(0, material(emissive=RED), model=huge)]))
     assert np.isfinite(b.color).all()
     assert sum("non-finite" in r.getMessage() for r in caplog.records) == 1
+
+
+def test_no_lights_and_no_textures_mean_no_lighting_or_texture_work(monkeypatch):
+    import engine.backends.soft.shading as shading
+    import engine.backends.soft.texture as texture
+
+    calls = {"normalize": 0, "sample": 0}
+    real_normalize, real_sample = shading.normalize, texture.sample
+
+    def counting_normalize(*a, **k):
+        calls["normalize"] += 1
+        return real_normalize(*a, **k)
+
+    def counting_sample(*a, **k):
+        calls["sample"] += 1
+        return real_sample(*a, **k)
+
+    monkeypatch.setattr(shading, "normalize", counting_normalize)
+    monkeypatch.setattr(texture, "sample", counting_sample)
+    b = draw([quad()], [batch(0, material(ambient=(0.2, 0.2, 0.2)))])
+    assert tuple(b.read_color()[4, 4]) == (51, 51, 51)  # Ka only
+    assert calls == {"normalize": 0, "sample": 0}
+    assert b.g_duv.size == 0  # no texture derivatives kept either
+    lit = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)))],
+               lights=lights((0, (0, 0, 0), (0, 0, 1), 0)))
+    assert calls["normalize"] > 0 and tuple(lit.read_color()[4, 4]) == (255, 255, 255)
