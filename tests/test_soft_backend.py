@@ -180,7 +180,7 @@ def test_zero_and_negative_scale_give_finite_pixels(scale):
     m = np.diag([scale, 1.0, 1.0, 1.0])
     light = lights((0, (0, 0, 0), (0, 0, 1), 0))
     b = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)), model=m)], cull=False, lights=light)
-    assert np.isfinite(b.color).all()
+    assert np.isfinite(b.g_attr).all() and b.read_color().shape == (8, 8, 3)
 
 
 def test_non_finite_triangles_are_skipped_with_one_warning(caplog):
@@ -189,7 +189,7 @@ def test_non_finite_triangles_are_skipped_with_one_warning(caplog):
     b.upload([quad()], [])
     for _ in range(2):
         b.draw(frame([batch(0, material(emissive=RED), model=huge)]))
-    assert np.isfinite(b.color).all()
+    assert np.isfinite(b.g_attr).all() and b.read_color().max() == 0  # nothing drawn
     assert sum("non-finite" in r.getMessage() for r in caplog.records) == 1
 
 
@@ -213,7 +213,7 @@ def test_no_lights_and_no_textures_mean_no_lighting_or_texture_work(monkeypatch)
     b = draw([quad()], [batch(0, material(ambient=(0.2, 0.2, 0.2)))])
     assert tuple(b.read_color()[4, 4]) == (51, 51, 51)  # Ka only
     assert calls == {"normalize": 0, "sample": 0}
-    assert b.g_duv.size == 0  # no texture derivatives kept either
+    assert b.g_lod.size == 0  # no texture level kept either
     lit = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)))],
                lights=lights((0, (0, 0, 0), (0, 0, 1), 0)))
     assert calls["normalize"] > 0 and tuple(lit.read_color()[4, 4]) == (255, 255, 255)

@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from engine.core.frame import RenderOptions
+from engine.core.memory import release_freed_memory
 from engine.ecs.frame import build_frame
 from engine.io.atomic import atomic_output
 
@@ -28,6 +29,7 @@ def backend_for(scene, name: str, width: int, height: int):
         cls, _ = choose(name)
         backend = cls(width, height)
         backend.upload(scene.meshes.meshes, scene.textures.images)
+        release_freed_memory()  # the upload's temporaries (mipmap building) are not needed again
         cache[key] = backend
     return cache[key]
 

@@ -100,14 +100,15 @@ class SoftBackend(Backend):
 
     def _clear(self, frame: FrameData) -> None:
         n = self.width * self.height
-        self.color = np.tile(np.asarray(frame.clear_color, np.float32), (n, 1))
+        # an 8-bit UNORM colour buffer, as GL's default framebuffer: values clamp on write
+        self.color = np.tile(_unorm(np.asarray(frame.clear_color, np.float64)), (n, 1))
         self.depth = np.ones(n, dtype=np.float32)  # 24 mantissa bits, like a GL depth buffer
         self.ids = np.zeros(n, dtype=np.uint32)
         # visibility buffer: what is nearest in each pixel, shaded once at the end.  float32 at
         # this raster boundary; positions relative to the camera, so large worlds keep precision.
         self.g_attr = np.zeros((n, 8), dtype=np.float32)
-        textured = any(b.texture >= 0 for b in frame.batches)  # derivatives only when sampled
-        self.g_duv = np.zeros((n if textured else 0, 4), dtype=np.float32)
+        textured = any(b.texture >= 0 for b in frame.batches)  # a mip level only when sampled
+        self.g_lod = np.zeros(n if textured else 0, dtype=np.float32)
         # per pixel: the winning instance as a row of the frame's material table, and texture
         self.g_material = np.zeros(n, dtype=np.int32)
         self.g_texture = np.full(n, -1, dtype=np.int32)
@@ -138,6 +139,8 @@ class SoftBackend(Backend):
         return clip.reshape(-1, 4)[corner], var.reshape(-1, 8)[corner], inst
 
     def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
+        from engine.backends.soft.texture import lod_from_derivatives
+
         grads = _uv_gradients(xy, inv_w, attrs[:, :, _UV]) if batch.texture >= 0 else None
         for frag in rasterize(xy, z, inv_w, self.width, self.height):
             ok = (frag.depth >= 0) & (frag.depth <= 1)  # beyond the far plane: dropped
@@ -152,8 +155,11 @@ class SoftBackend(Backend):
             if grads is not None:  # the mipmap level needs the texcoords' screen derivatives
                 g = grads[tri]  # (F, 6): d(sum l q uv)/dx (2), d(sum l q)/dx, the same for y
                 uv, q = interp[:, 6:8], frag.q[sel][:, None]
-                self.g_duv[p, 0:2] = (g[:, 0:2] - uv * g[:, 2:3]) / q
-                self.g_duv[p, 2:4] = (g[:, 3:5] - uv * g[:, 5:6]) / q
+                dx = (g[:, 0:2] - uv * g[:, 2:3]) / q
+                dy = (g[:, 3:5] - uv * g[:, 5:6]) / q
+                chain = self.textures[batch.texture]
+                self.g_lod[p] = lod_from_derivatives(dx[:, 0], dx[:, 1], dy[:, 0], dy[:, 1],
+                                                     chain.width, chain.height)
             instance = inst[tri]
             self.g_material[p] = self._batch_base + instance
             self.g_texture[p] = batch.texture
@@ -184,12 +190,13 @@ class SoftBackend(Backend):
             px = covered[start:start + SHADE_BLOCK]
             attr = self.g_attr[px].astype(np.float64)
             tex = self._texels(px, attr[:, _UV])
-            self.color[px] = shade(attr[:, _POS], attr[:, _NRM],
-                                   self._materials[self.g_material[px]], np.zeros(3), lights, tex)
+            rgb = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
+                        np.zeros(3), lights, tex)
+            self.color[px] = _unorm(rgb)
 
     def _texels(self, px: np.ndarray, uv: np.ndarray):
         """Texture colours (P, 3) of pixels px (white where untextured), or None if none is."""
-        from engine.backends.soft.texture import lod_from_derivatives, sample
+        from engine.backends.soft.texture import sample
 
         tex_ids = self.g_texture[px]
         if not (tex_ids >= 0).any():
@@ -198,10 +205,7 @@ class SoftBackend(Backend):
         for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
             sel = np.flatnonzero(tex_ids == handle)
             chain = self.textures[handle]
-            duv = self.g_duv[px[sel]]
-            lod = lod_from_derivatives(duv[:, 0], duv[:, 1], duv[:, 2], duv[:, 3],
-                                       chain.width, chain.height)
-            tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], lod)
+            tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], self.g_lod[px[sel]])
         return tex
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
@@ -213,23 +217,25 @@ class SoftBackend(Backend):
         b, zb = _to_screen(q1, w, h)
         pix, depth, seg = rasterize_lines(a, b, za, zb, w, h)
         win = self._depth_test(pix, depth)
-        self.color[pix[win]] = colors[keep[seg[win]]]
+        self.color[pix[win]] = _unorm(colors[keep[seg[win]]])
         if ids is not None:
             self.ids[pix[win]] = ids[keep[seg[win]]]
 
     # ------------------------------------------------------------------ read back
 
     def read_color(self) -> np.ndarray:
-        rgb = np.clip(self.color.reshape(self.height, self.width, 3), 0.0, 1.0)  # one copy
-        rgb *= 255.0
-        np.rint(rgb, out=rgb)
-        return rgb.astype(np.uint8)
+        return self.color.reshape(self.height, self.width, 3).copy()
 
     def read_depth(self) -> np.ndarray:
         return self.depth.reshape(self.height, self.width).copy()
 
     def read_ids(self) -> np.ndarray:
         return self.ids.reshape(self.height, self.width).copy()
+
+
+def _unorm(rgb: np.ndarray) -> np.ndarray:
+    """Colours in [0, 1] (any range: clamped) to 8-bit, rounding to nearest; NaN -> 0."""
+    return np.rint(np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 def _instance_chunks(n: int, triangles: int):
