@@ -1,0 +1,219 @@
+"""The OpenGL backend (moderngl), headless through EGL or with the window's context.
+
+The same contract and equations as the soft backend: FrameData in; colour, depth and entity ids
+out, top row first.  Each (mesh, texture) batch is one instanced draw: per-instance model and
+cofactor matrices, material and entity id in a buffer.  Model matrices are made relative to the
+camera in float64 before the float32 upload, so large worlds keep their precision.  Shaders are
+compiled once per (light count, textured) pair.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.backends.base import Backend
+from engine.backends.gl import shaders
+from engine.core.frame import FrameData
+
+_CONTEXT_ERROR = None
+
+
+def _create_context():
+    """A standalone context: EGL first (headless, Mesa llvmpipe here), then the platform's
+    default.  Raises RuntimeError naming what was tried."""
+    import moderngl
+
+    errors = []
+    for kwargs in ({"backend": "egl"}, {}):
+        try:
+            return moderngl.create_standalone_context(require=330, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - any driver failure is reported, not raised
+            errors.append(f"{kwargs.get('backend', 'default')}: {exc}")
+    raise RuntimeError("could not create an OpenGL 3.3 context (" + "; ".join(errors) + ")")
+
+
+# (attribute, format, bytes) of the per-vertex and per-instance buffers
+_VERTEX_FIELDS = [("in_position", "3f", 12), ("in_normal", "3f", 12), ("in_uv", "2f", 8)]
+_INSTANCE_FIELDS = [("m_col0", "4f", 16), ("m_col1", "4f", 16), ("m_col2", "4f", 16),
+                    ("m_col3", "4f", 16), ("n_col0", "3f", 12), ("n_col1", "3f", 12),
+                    ("n_col2", "3f", 12), ("k_diffuse", "3f", 12), ("k_ambient", "3f", 12),
+                    ("k_specular", "3f", 12), ("k_emissive", "3f", 12), ("k_shininess", "1f", 4),
+                    ("entity", "1u", 4)]
+
+
+def _layout(program, buffer, fields, divisor: str = ""):
+    """A vertex_array content tuple binding only the attributes the program really uses (the
+    compiler drops unused ones, e.g. texcoords in an untextured shader); the rest are padding."""
+    parts, names = [], []
+    for name, fmt, size in fields:
+        if name in program:
+            parts.append(fmt)
+            names.append(name)
+        else:
+            parts.append(f"{size}x")
+    return (buffer, " ".join(parts) + divisor, *names)
+
+
+def _cofactor(m: np.ndarray) -> np.ndarray:
+    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
+    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
+
+
+class GLBackend(Backend):
+    name = "gl"
+
+    @classmethod
+    def availability(cls) -> tuple[bool, str]:
+        global _CONTEXT_ERROR
+        try:
+            import moderngl  # noqa: F401
+        except ImportError as exc:
+            return False, f"moderngl is not installed ({exc})"
+        if _CONTEXT_ERROR is None:
+            try:
+                _create_context().release()
+                _CONTEXT_ERROR = ""
+            except RuntimeError as exc:
+                _CONTEXT_ERROR = str(exc)
+        return (not _CONTEXT_ERROR), _CONTEXT_ERROR
+
+    def __init__(self, width: int, height: int, context=None):
+        super().__init__(width, height)
+        self.ctx = context or _create_context()
+        ctx = self.ctx
+        self._color = ctx.texture((width, height), 4)
+        self._ids = ctx.texture((width, height), 1, dtype="u4")
+        self._depth = ctx.depth_texture((width, height))
+        self.fbo = ctx.framebuffer([self._color, self._ids], self._depth)
+        self.fbo_lines = ctx.framebuffer([self._color], self._depth)
+        self._programs: dict = {}
+        self.meshes: list = []
+        self.textures: list = []
+        self._line_vbo = None
+
+    def upload(self, meshes, textures) -> None:
+        ctx = self.ctx
+        self.meshes = []
+        for mesh in meshes:
+            n = mesh.vertex_count
+            data = np.zeros((n, 8), dtype=np.float32)
+            data[:, 0:3] = mesh.positions
+            if mesh.normals is not None:
+                data[:, 3:6] = mesh.normals
+            if mesh.texcoords is not None:
+                data[:, 6:8] = mesh.texcoords
+            self.meshes.append((ctx.buffer(data.tobytes()),
+                                ctx.buffer(mesh.indices.astype(np.uint32).tobytes()),
+                                mesh.triangle_count))
+        self.textures = []
+        for image in textures:  # RGBA, bottom row first: GL's own row order
+            tex = ctx.texture((image.shape[1], image.shape[0]), 3,
+                              np.ascontiguousarray(image[..., :3]).tobytes())
+            tex.build_mipmaps()
+            tex.repeat_x = tex.repeat_y = True
+            import moderngl
+
+            tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            self.textures.append(tex)
+
+    def _program(self, kind: str, lights: int = 0, textured: bool = False):
+        key = (kind, lights, textured)
+        if key not in self._programs:
+            if kind == "shaded":
+                src = shaders.SHADED_FRAGMENT % {"lights": lights, "textured": int(textured)}
+                prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX, fragment_shader=src)
+            elif kind == "wire":
+                prog = self.ctx.program(vertex_shader=shaders.WIRE_VERTEX,
+                                        fragment_shader=shaders.WIRE_FRAGMENT)
+            else:
+                prog = self.ctx.program(vertex_shader=shaders.LINE_VERTEX,
+                                        fragment_shader=shaders.LINE_FRAGMENT)
+            self._programs[key] = prog
+        return self._programs[key]
+
+    def draw(self, frame: FrameData) -> None:
+        import moderngl
+
+        ctx = self.ctx
+        eye = np.asarray(frame.camera_position, np.float64)
+        view = frame.view.copy()
+        view[:3, 3] = 0.0  # rotation only: positions are camera-relative
+        vp = (frame.projection @ view).astype(np.float32)
+        self.fbo.use()
+        ctx.viewport = (0, 0, self.width, self.height)
+        self.fbo.clear(*frame.clear_color, 1.0, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<="
+        if frame.cull_back:
+            ctx.enable(moderngl.CULL_FACE)
+        else:
+            ctx.disable(moderngl.CULL_FACE)
+        ctx.wireframe = not frame.filled
+        lights = frame.lights
+        for batch in frame.batches:
+            vbo, ibo, _ = self.meshes[batch.mesh]
+            models = batch.models.copy()
+            models[:, :3, 3] -= eye
+            inst = np.zeros(len(models), dtype=[("m", "f4", 16), ("n", "f4", 9), ("k", "f4", 13),
+                                                ("id", "u4")])
+            inst["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
+            inst["n"] = _cofactor(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
+            inst["k"] = batch.materials
+            inst["id"] = batch.ids
+            ibuf = ctx.buffer(inst.tobytes())
+            if frame.filled:
+                textured = batch.texture >= 0
+                prog = self._program("shaded", len(lights), textured)
+                prog["view_projection"].write(vp.T.tobytes())
+                if len(lights):
+                    prog["light_kind"].write(lights.kind.astype("i4").tobytes())
+                    prog["light_position"].write((lights.position - eye).astype("f4").tobytes())
+                    prog["light_direction"].write(lights.direction.astype("f4").tobytes())
+                    prog["light_cos_cutoff"].write(lights.cos_cutoff.astype("f4").tobytes())
+                if textured:
+                    self.textures[batch.texture].use(0)
+                    prog["tex"].value = 0
+            else:
+                prog = self._program("wire")
+                prog["view_projection"].write(vp.T.tobytes())
+            content = [_layout(prog, vbo, _VERTEX_FIELDS), _layout(prog, ibuf, _INSTANCE_FIELDS, "/i")]
+            vao = ctx.vertex_array(prog, content, index_buffer=ibo, index_element_size=4)
+            vao.render(moderngl.TRIANGLES, instances=len(models))
+            vao.release()
+            ibuf.release()
+        ctx.wireframe = False
+        if len(frame.lines.colors):
+            self._draw_lines(frame, vp, eye)
+        ctx.finish()
+
+    def _draw_lines(self, frame, vp, eye) -> None:
+        import moderngl
+
+        ctx = self.ctx
+        self.fbo_lines.use()
+        ctx.disable(moderngl.CULL_FACE)
+        pts = (frame.lines.points - eye).astype(np.float32)
+        colors = np.repeat(frame.lines.colors.astype(np.float32), 2, axis=0)
+        data = np.hstack([pts, colors]).astype(np.float32)
+        vbo = ctx.buffer(data.tobytes())
+        prog = self._program("lines")
+        prog["view_projection"].write(vp.T.tobytes())
+        vao = ctx.vertex_array(prog, [(vbo, "3f 3f", "in_position", "in_color")])
+        vao.render(moderngl.LINES)
+        vao.release()
+        vbo.release()
+
+    def read_color(self) -> np.ndarray:
+        raw = np.frombuffer(self._color.read(), dtype=np.uint8).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(raw[::-1, :, :3])
+
+    def read_depth(self) -> np.ndarray:
+        raw = np.frombuffer(self._depth.read(), dtype=np.float32).reshape(self.height, self.width)
+        return np.ascontiguousarray(raw[::-1])
+
+    def read_ids(self) -> np.ndarray:
+        raw = np.frombuffer(self._ids.read(), dtype=np.uint32).reshape(self.height, self.width)
+        return np.ascontiguousarray(raw[::-1])
+
+    def close(self) -> None:
+        self.ctx.release()

@@ -1,0 +1,76 @@
+"""The gl backend (moderngl on Mesa llvmpipe through EGL) against the soft backend.
+
+Without a GL context the tests skip on a user's machine but FAIL in CI (CI=true), where
+.ci/run installs Mesa's EGL and llvmpipe: a missing context there is a broken setup.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from engine.backends import backend_class
+from engine.ecs import load_scene
+from engine.render import metrics
+from engine.render.offscreen import render, render_frame
+from engine.render.reference import regenerate_scene
+
+
+@pytest.fixture(scope="module", autouse=True)
+def gl_available():
+    ok, why = backend_class("gl").availability()
+    if not ok:
+        if os.environ.get("CI"):
+            pytest.fail(f"no OpenGL context in CI: {why}")
+        pytest.skip(f"no OpenGL context here: {why}")
+
+
+def _teacher_scenes(shared):
+    return sorted((shared / "seed-tests" / "scenes").glob("*/*.xml"))
+
+
+def test_gl_matches_soft_on_every_teacher_scene(shared, tmp_path):
+    worst = []
+    for xml in _teacher_scenes(shared):
+        scene = load_scene(regenerate_scene(xml, tmp_path, shared / "seed-tests" / "models"))
+        soft = render(scene, 0.0, backend="soft")
+        gl = render(scene, 0.0, backend="gl")
+        diff = np.abs(soft.astype(int) - gl).max(axis=2)
+        worst.append((xml.stem, metrics.mae(soft, gl), float((diff > 32).mean())))
+    for name, mae, over in worst:
+        print(f"{name}: gl vs soft MAE {mae:.3f}, {100 * over:.2f} % over 32")
+        assert mae <= 1.0, name
+        assert over <= 0.01, name
+
+
+def test_gl_ids_depth_and_colour_agree_with_soft(shared):
+    from engine.core.frame import RenderOptions
+
+    scene = load_scene(shared / "seed-tests" / "scenes" / "test_files_phase_4" / "test_4_3.xml")
+    surfaces = RenderOptions(axes=False, curves=False)  # lines z-fight with the floor
+    soft = render_frame(scene, 0.0, backend="soft", options=surfaces)
+    gl = render_frame(scene, 0.0, backend="gl", options=surfaces)
+    ids_soft, ids_gl = soft.read_ids(), gl.read_ids()
+    assert (ids_soft == ids_gl).mean() > 0.99
+    covered = (ids_soft > 0) & (ids_gl > 0)  # surfaces (lines write depth too, drawn apart)
+    assert np.abs(soft.read_depth()[covered] - gl.read_depth()[covered]).max() < 1e-4
+
+
+def test_gl_solid_colour_exact(tmp_path):
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "p.3d", default_registry().get("plane")(length=4, divisions=1))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='16' height='16'/><camera><position x='0' y='5' z='0.001'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='directional' dirX='0' "
+        "dirY='1' dirZ='0'/></lights><group><models><model file='p.3d'><color>"
+        "<diffuse R='100' G='0' B='0'/><ambient R='0' G='50' B='0'/><specular R='0' G='0' B='0'/>"
+        "<emissive R='0' G='0' B='20'/></color></model></models></group></world>")
+    from engine.core.frame import RenderOptions
+
+    image = render(load_scene(tmp_path / "s.xml"), 0.0, backend="gl",
+                   options=RenderOptions(axes=False, curves=False))
+    assert tuple(image[8, 8]) == (100, 50, 20)
