@@ -214,7 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
     render = commands.add_parser("render", help="draw one frame of a scene to an image, headless")
     _scene_arguments(render)
     render.add_argument("-o", "--output", required=True, type=Path, metavar="OUT.png")
-    render.add_argument("--backend", default="soft", help="soft, gl or auto (default soft)")
+    render.add_argument("--backend", default="auto",
+                        help="soft, gl or auto (default: gl if it can run here, else soft)")
     render.add_argument("--size", type=_size, default=None, metavar="WxH",
                         help="image size (default: the scene's window)")
     render.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",

@@ -43,16 +43,23 @@ def scratch(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("teacher")
 
 
+def _backends():
+    from engine.backends import backend_class
+
+    return ["soft"] + (["gl"] if backend_class("gl").availability()[0] else [])
+
+
+@pytest.mark.parametrize("backend", _backends())
 @pytest.mark.parametrize("name", sorted(TEACHER_BOUNDS))
-def test_teacher_reference(shared, scratch, name):
+def test_teacher_reference(shared, scratch, name, backend):
     xml, png, ref_name = _paths(shared, name)
     reference, valid = metrics.load_reference(png, ref_name, return_valid=True)
     mask = metrics.corner_mask(*reference.shape[:2]) & valid
     scene = load_scene(regenerate_scene(xml, scratch, shared / "seed-tests" / "models"))
-    image = render(scene, 0.0)
+    image = render(scene, 0.0, backend=backend)
     figures = metrics.compare(image, reference, mask)
     max_mae, max_chamfer = TEACHER_BOUNDS[name]
-    print(f"{name}: MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
+    print(f"{name} ({backend}): MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
     assert figures["mae"] <= max_mae
     if max_chamfer is not None:
         assert figures["chamfer"] <= max_chamfer
