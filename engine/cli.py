@@ -148,14 +148,16 @@ def cmd_render(args) -> int:
                             bounds=args.bounds, normals=args.normals,
                             cull_back=not args.no_cull)
     scene, _, _ = _load(args)
+    animation = args.frames > 1 or "%" in args.output.name
+    if animation:
+        _check_animation_output(args.output)
     if args.backend == "auto":
         from engine.backends import choose
 
         print(f"engine: {choose('auto')[1]}", file=sys.stderr)
-    if args.frames > 1 or "%" in args.output.name:
+    if animation:
         from engine.render.offscreen import render_animation
 
-        _check_animation_output(args.output)
         def progress(i, n):
             bar = "#" * (30 * i // n)
             print(f"\r[{bar:<30}] {i}/{n} frames", end="", file=sys.stderr, flush=True)
