@@ -3,6 +3,7 @@
     engine info SCENE.xml [--assets DIR]...      what a scene holds, and its warnings
     engine validate SCENE.xml [--assets DIR]...  exit 0 when it loads, 2 with the error
     engine render SCENE.xml -o OUT.png [...]     draw a frame headless
+    engine run SCENE.xml [--backend gl|soft]     the interactive window
     engine backends                              the render backends and whether they run here
 
 Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
@@ -183,6 +184,28 @@ def _check_animation_output(path: Path) -> None:
                          f"frames_%04d.png, not '{path}'")
 
 
+def cmd_run(args) -> int:
+    from engine.backends import choose
+
+    _, message = choose(args.backend)
+    name = "gl" if "gl backend" in message else "soft"
+    scene, _, _ = _load(args)
+    try:
+        import pyglet
+
+        pyglet.options["debug_gl"] = False
+        from engine.window import run
+        run(scene, name)
+    except Exception as exc:  # noqa: BLE001 - no display, no GL: say so in one line
+        if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException") or \
+                "display" in str(exc).lower():
+            print("engine: no display to open a window on (DISPLAY is not set); render headless "
+                  "instead: engine render SCENE.xml -o out.png", file=sys.stderr)
+            return 2
+        raise
+    return 0
+
+
 def cmd_backends(args) -> int:
     from engine.backends import describe
 
@@ -234,6 +257,11 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--bounds", action="store_true", help="show bounding spheres")
     render.add_argument("--normals", action="store_true", help="show vertex normals")
     render.set_defaults(run=cmd_render)
+    run = commands.add_parser("run", help="open a window: fly the camera, toggle the views, "
+                              "click to pick (F1 in the window lists the keys)")
+    _scene_arguments(run)
+    run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
+    run.set_defaults(run=cmd_run)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")
     backends.set_defaults(run=cmd_backends)

@@ -34,6 +34,7 @@ class GroupSpec:
     entity: int
     parent: int | None   # parent *entity*, None for a root
     steps: tuple = ()
+    driven: bool = False  # its local matrix is set from outside every frame (the player)
 
 
 @dataclass(slots=True)
@@ -76,7 +77,7 @@ class SceneArrays:
                           dtype=np.int64)
         depth = np.zeros(len(groups), dtype=np.int64)
         timed = np.array([any(is_timed(x) for x in s.steps) for s in groups], dtype=bool)
-        dynamic = timed.copy()
+        dynamic = timed | np.array([s.driven for s in groups], dtype=bool)
         for i in _parents_first(parent):
             if parent[i] >= 0:
                 depth[i] = depth[parent[i]] + 1

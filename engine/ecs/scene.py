@@ -22,8 +22,8 @@ from engine.core.memory import retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
 from engine.ecs.components import (
-    BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Texture, Transform,
-    WorldTransform,
+    BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Player, Texture,
+    Transform, WorldTransform,
 )
 from engine.ecs.stores import MeshStore, TextureStore
 from engine.ecs.systems import DEFAULT_SYSTEMS
@@ -100,7 +100,8 @@ class Scene:
         """Derive the dense arrays from the components (after loading or editing), and attach
         the WorldTransform / BoundingSphere views to every group and model."""
         parent_of = {e: p.entity for e, p in esper.get_component(Parent)}
-        groups = [GroupSpec(e, parent_of.get(e), t.steps)
+        players = {e for e, _ in esper.get_component(Player)}
+        groups = [GroupSpec(e, parent_of.get(e), t.steps, driven=e in players)
                   for e, (_, t) in esper.get_components(Group, Transform)]
         models = [ModelSpec(e, parent_of[e], m.handle) for e, m in esper.get_component(Mesh)]
         arrays = self.arrays = SceneArrays(groups, models, self.meshes.centers, self.meshes.radii)
@@ -142,6 +143,13 @@ class Scene:
                 start = time.perf_counter()
                 system.process(t)
                 self.timings[type(system).__name__] = (time.perf_counter() - start) * 1e3
+
+    def set_player_matrix(self, matrix: np.ndarray) -> None:
+        """Place the third-person player's root group (its local matrix; applied at the next
+        update).  Does nothing in a scene without a player."""
+        player = self._camera.player
+        if player is not None:
+            self.arrays.local[self.arrays.row_of[player]] = matrix
 
     @property
     def camera(self) -> Camera:

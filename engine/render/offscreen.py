@@ -19,15 +19,16 @@ from engine.ecs.frame import build_frame
 from engine.io.atomic import atomic_output
 
 
-def backend_for(scene, name: str, width: int, height: int):
-    """The scene's backend instance for (name, size), created and given the resources once."""
+def backend_for(scene, name: str, width: int, height: int, context=None):
+    """The scene's backend instance for (name, size), created and given the resources once.
+    ``context``: an existing moderngl context for the gl backend (the window's)."""
     from engine.backends import choose
 
     cache = scene.__dict__.setdefault("_backends", {})
     key = (name, width, height)
     if key not in cache:
         cls, _ = choose(name)
-        backend = cls(width, height)
+        backend = cls(width, height, context=context) if context is not None else cls(width, height)
         backend.upload(scene.meshes.meshes, scene.textures.images)
         release_freed_memory()  # the upload's temporaries (mipmap building) are not needed again
         cache[key] = backend
@@ -35,14 +36,14 @@ def backend_for(scene, name: str, width: int, height: int):
 
 
 def render_frame(scene, t: float = 0.0, size: tuple[int, int] | None = None,
-                 options: RenderOptions | None = None, backend: str = "soft"):
+                 options: RenderOptions | None = None, backend: str = "soft", context=None):
     """Update the scene to time t and draw it; returns the backend, whose ``read_color``,
     ``read_depth`` and ``read_ids`` give the buffers (e.g. for ``scene.pick``)."""
     width, height = size or scene.window
     scene.aspect = width / height
     scene.update(t)
     frame = build_frame(scene, width, height, options)
-    target = backend_for(scene, backend, width, height)
+    target = backend_for(scene, backend, width, height, context)
     target.draw(frame)
     return target
 

@@ -92,6 +92,10 @@ class GLBackend(Backend):
         self._line_vbo = None
 
     def upload(self, meshes, textures) -> None:
+        with self.ctx:
+            self._upload(meshes, textures)
+
+    def _upload(self, meshes, textures) -> None:
         ctx = self.ctx
         self.meshes = []
         for mesh in meshes:
@@ -132,6 +136,10 @@ class GLBackend(Backend):
         return self._programs[key]
 
     def draw(self, frame: FrameData) -> None:
+        with self.ctx:  # make this context current (a window may have its own), then restore
+            self._draw(frame)
+
+    def _draw(self, frame: FrameData) -> None:
         import moderngl
 
         ctx = self.ctx
@@ -204,15 +212,21 @@ class GLBackend(Backend):
         vbo.release()
 
     def read_color(self) -> np.ndarray:
-        raw = np.frombuffer(self._color.read(), dtype=np.uint8).reshape(self.height, self.width, 4)
+        with self.ctx:
+            data = self._color.read()
+        raw = np.frombuffer(data, dtype=np.uint8).reshape(self.height, self.width, 4)
         return np.ascontiguousarray(raw[::-1, :, :3])
 
     def read_depth(self) -> np.ndarray:
-        raw = np.frombuffer(self._depth.read(), dtype=np.float32).reshape(self.height, self.width)
+        with self.ctx:
+            data = self._depth.read()
+        raw = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
         return np.ascontiguousarray(raw[::-1])
 
     def read_ids(self) -> np.ndarray:
-        raw = np.frombuffer(self._ids.read(), dtype=np.uint32).reshape(self.height, self.width)
+        with self.ctx:
+            data = self._ids.read()
+        raw = np.frombuffer(data, dtype=np.uint32).reshape(self.height, self.width)
         return np.ascontiguousarray(raw[::-1])
 
     def close(self) -> None:

@@ -1,0 +1,118 @@
+"""The engine run window, headless: events dispatched to it, camera state, toggles, picking at
+the right pixel, screenshots.  Skips without a GL context (fails in CI, like the gl tests)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+pyglet = pytest.importorskip("pyglet")
+pyglet.options["headless"] = True  # before pyglet.window is imported: an EGL pbuffer window
+
+from engine.io import write_3d  # noqa: E402
+from engine.ecs import load_scene  # noqa: E402
+from generator.registry import default_registry  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def window_class():
+    try:
+        from engine.window import make_window_class
+
+        cls = make_window_class()
+        probe = cls.__mro__[1](width=8, height=8, visible=False)
+        probe.close()
+    except Exception as exc:  # noqa: BLE001
+        if os.environ.get("CI"):
+            pytest.fail(f"no headless window in CI: {exc}")
+        pytest.skip(f"no headless window here: {exc}")
+    return cls
+
+
+@pytest.fixture
+def scene(tmp_path):
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=16, stacks=8))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='64' height='48'/><camera><position x='0' y='0' z='6'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='directional' dirX='0' "
+        "dirY='0' dirZ='1'/></lights><group><transform><rotate time='4' x='0' y='1' z='0'/>"
+        "</transform><models><model file='ball.3d' name='the ball'/></models></group></world>")
+    return load_scene(tmp_path / "s.xml")
+
+
+def open_window(cls, *args, **kwargs):
+    """A window that handles dispatched events at once (pyglet queues them by default until
+    its own event loop runs)."""
+    win = cls(*args, **kwargs)
+    win._enable_event_queue = False
+    return win
+
+
+def keys():
+    from pyglet.window import key
+
+    return key
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_keys_move_the_camera_and_toggle_views(window_class, scene, backend, tmp_path):
+    key = keys()
+    win = open_window(window_class, scene, backend, visible=False, screenshots=tmp_path)
+    try:
+        start = scene.camera.position.copy()
+        win.dispatch_event("on_key_press", key.LEFT, 0)
+        for _ in range(30):
+            win.step(1 / 60)
+        win.dispatch_event("on_key_release", key.LEFT, 0)
+        assert not np.allclose(scene.camera.position, start)
+        assert np.linalg.norm(scene.camera.position) == pytest.approx(6.0)  # an orbit
+        for symbol, check in ((key.X, lambda: not win.options.axes),
+                              (key.C, lambda: not win.options.cull_back),
+                              (key.F, lambda: win.options.polygon == "line"),
+                              (key.P, lambda: win.paused),
+                              (key.PERIOD, lambda: win.time_scale == 2.0),
+                              (key.U, lambda: not win.show_hud)):
+            win.dispatch_event("on_key_press", symbol, 0)
+            assert check()
+        t = win.t
+        win.step(1.0)
+        assert win.t == t  # paused
+        win.dispatch_event("on_draw")
+        shot = win.screenshot()
+        assert shot.exists()
+    finally:
+        win.close()
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_click_picks_the_object_under_the_cursor(window_class, scene, backend):
+    win = open_window(window_class, scene, backend, visible=False)
+    try:
+        win.dispatch_event("on_draw")
+        w, h = win.get_framebuffer_size()
+        ids = win._backend.read_ids()
+        ys, xs = np.nonzero(ids)
+        y_top = int(ys.min())  # the ball's topmost row, top-first
+        x = int(xs[ys == y_top][0])
+        # pyglet's y counts up from the bottom: the ball's top row is y = h - 1 - y_top
+        win.dispatch_event("on_mouse_press", x, h - 1 - y_top, 1, 0)
+        assert win.picked == "the ball"
+        win.dispatch_event("on_mouse_press", x, h - y_top, 1, 0)  # one row above: empty
+        assert win.picked == ""
+        assert "entities drawn" in win.hud_text()
+    finally:
+        win.close()
+
+
+def test_drag_orbits_and_wheel_zooms(window_class, scene):
+    win = open_window(window_class, scene, "gl", visible=False)
+    try:
+        win.dispatch_event("on_mouse_drag", 10, 10, 40, 0, 1, 0)
+        win.dispatch_event("on_mouse_scroll", 10, 10, 0, 2)
+        win.step(1 / 60)
+        assert np.linalg.norm(scene.camera.position) == pytest.approx(6.0 * np.exp(-0.2))
+        assert scene.camera.position[2] < 6.0
+    finally:
+        win.close()
