@@ -195,7 +195,7 @@ def cmd_run(args) -> int:
 
         pyglet.options["debug_gl"] = False
         from engine.window import run
-        run(scene, name)
+        run(scene, name, quit_after=args.quit_after)
     except Exception as exc:  # noqa: BLE001 - no display, no GL: say so in one line
         if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException") or \
                 "display" in str(exc).lower():
@@ -261,6 +261,8 @@ def build_parser() -> argparse.ArgumentParser:
                               "click to pick (F1 in the window lists the keys)")
     _scene_arguments(run)
     run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
+    run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
+                     help="close the window after this long (demos, smoke tests)")
     run.set_defaults(run=cmd_run)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")

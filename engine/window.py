@@ -49,6 +49,15 @@ def make_window_class():
             super().__init__(width=width, height=height, resizable=True, visible=visible,
                              caption=f"{scene.path} (F1: help)")
             self.scene, self.backend_name = scene, backend
+            # On a real display the gl backend draws in this window's GL context (mixing it with a
+            # separate EGL context in one thread crashes Mesa's dispatch); a headless pyglet
+            # window (an EGL pbuffer) leaves the backend its own standalone context.
+            self.ctx = None
+            if backend == "gl" and not pyglet.options.get("headless", False):
+                import moderngl
+
+                self.switch_to()
+                self.ctx = moderngl.create_context()
             self.options = RenderOptions()
             self.controller = controller_for(scene.camera)
             self.held: set[str] = set()
@@ -134,7 +143,7 @@ def make_window_class():
         def draw_scene(self) -> None:
             w, h = self.get_framebuffer_size()
             self._backend = render_frame(self.scene, self.t, (w, h), self.options,
-                                         self.backend_name)
+                                         self.backend_name, self.ctx)
             rgb = self._backend.read_color()  # top row first: a negative pitch says so
             self.switch_to()  # the gl backend drew in its own context
             pyglet.image.ImageData(w, h, "RGB", rgb.tobytes(), pitch=-3 * w).blit(0, 0)
@@ -173,10 +182,12 @@ def make_window_class():
     return SceneWindow
 
 
-def run(scene, backend: str = "gl") -> None:
-    """Open the window and run until it is closed."""
+def run(scene, backend: str = "gl", quit_after: float | None = None) -> None:
+    """Open the window and run until it is closed (or for ``quit_after`` seconds)."""
     import pyglet
 
     window = make_window_class()(scene, backend)
     pyglet.clock.schedule_interval(window.step, 1 / 120)
+    if quit_after is not None:
+        pyglet.clock.schedule_once(lambda dt: window.close(), quit_after)
     pyglet.app.run()

@@ -116,3 +116,31 @@ def test_drag_orbits_and_wheel_zooms(window_class, scene):
         assert scene.camera.position[2] < 6.0
     finally:
         win.close()
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_smoke_under_xvfb(tmp_path, scene, backend):
+    import shutil
+    import subprocess
+    import sys
+
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run is not installed")
+    done = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "engine.cli", "run",
+                           str(scene.path), "--backend", backend, "--quit-after", "1"],
+                          capture_output=True, text=True, timeout=120,
+                          env={k: v for k, v in os.environ.items() if k != "DISPLAY"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+
+
+def test_no_display_is_one_line_and_exit_2(scene):
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run([sys.executable, "-m", "engine.cli", "run", str(scene.path),
+                           "--backend", "soft"], capture_output=True, text=True, timeout=120,
+                          env=env)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "engine render" in done.stderr
