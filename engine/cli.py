@@ -4,6 +4,7 @@
     engine validate SCENE.xml [--assets DIR]...  exit 0 when it loads, 2 with the error
     engine render SCENE.xml -o OUT.png [...]     draw a frame headless
     engine run SCENE.xml [--backend gl|soft]     the interactive window
+    engine bench SCENE.xml [--backend B] [--frames N] [--size WxH] [--json]
     engine backends                              the render backends and whether they run here
 
 Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
@@ -206,6 +207,15 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    from engine.bench import bench, report
+
+    start = time.perf_counter()
+    result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start)
+    print(report(result, args.json))
+    return 0
+
+
 def cmd_backends(args) -> int:
     from engine.backends import describe
 
@@ -264,6 +274,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
                      help="close the window after this long (demos, smoke tests)")
     run.set_defaults(run=cmd_run)
+    bench = commands.add_parser("bench", help="frame-time statistics of a scene (table or --json)")
+    _scene_arguments(bench)
+    bench.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
+    bench.add_argument("--frames", type=_count, default=100, metavar="N")
+    bench.add_argument("--size", type=_size, default=None, metavar="WxH")
+    bench.add_argument("--json", action="store_true", help="one JSON object instead of a table")
+    bench.set_defaults(run=cmd_bench)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")
     backends.set_defaults(run=cmd_backends)

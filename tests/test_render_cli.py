@@ -99,3 +99,19 @@ def test_pick_through_the_rendered_id_buffer(scene_file):
         assert np.sign(x - 40) == np.sign(where[0]) or where[0] == 0
         assert np.sign(40 - y) == np.sign(where[1]) or where[1] == 0
         assert scene.pick(0, 0, ids) is None
+
+
+def test_engine_bench_json(scene_file, capsys):
+    import json
+
+    code, out, _ = run(capsys, "bench", scene_file, "--backend", "soft", "--frames", "3", "--json")
+    assert code == 0
+    result = json.loads(out)
+    for key in ("fps_mean", "frame_ms_median", "frame_ms_p95", "draw_calls", "drawn_entities",
+                "total_entities", "first_frame_s", "backend"):
+        assert key in result
+    assert result["backend"] == "soft" and result["frames"] == 3
+    assert result["total_entities"] == 1 and result["draw_calls"] >= 1
+    assert 0 < result["frame_ms_median"] <= result["frame_ms_p95"] * 1.0001
+    code, out, _ = run(capsys, "bench", scene_file, "--backend", "soft", "--frames", "2")
+    assert code == 0 and "time to first frame" in out

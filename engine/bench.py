@@ -1,0 +1,81 @@
+"""``engine bench``: frame-time statistics of a scene with a backend, as a table or JSON.
+
+Time to first frame counts from the start of loading to the first image read back.  Per frame:
+the systems (animation, transforms, bounds, culling: Scene.timings), batching (FrameData),
+drawing (the backend, read-back included so GL work is finished), draw calls (one per batch,
+plus one for all overlay lines) and drawn entities.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from engine.core.frame import RenderOptions
+from engine.ecs.frame import build_frame
+from engine.render.offscreen import backend_for
+
+
+def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None) -> dict:
+    from engine.ecs.scene import load_scene
+
+    start = load_start if load_start is not None else time.perf_counter()
+    scene = load_scene(scene_path, assets=assets)
+    width, height = size or scene.window
+    scene.aspect = width / height
+    options = RenderOptions()
+    target = None
+    rows = []
+    first = None
+    for i in range(frames + 1):
+        t0 = time.perf_counter()
+        scene.update(i / 60)
+        t1 = time.perf_counter()
+        frame = build_frame(scene, width, height, options)
+        t2 = time.perf_counter()
+        if target is None:
+            target = backend_for(scene, backend, width, height)
+        target.draw(frame)
+        target.read_color()
+        t3 = time.perf_counter()
+        if first is None:
+            first = t3 - start
+            continue  # the first frame (uploads) is reported apart
+        rows.append((t3 - t0, dict(scene.timings), t2 - t1, t3 - t2,
+                     len(frame.batches) + (1 if len(frame.lines.colors) else 0)))
+    total = np.array([r[0] for r in rows]) * 1e3
+    systems = {k: float(np.mean([r[1][k] for r in rows])) for k in rows[0][1]} if rows else {}
+    return {
+        "backend": target.name if target else backend,
+        "size": [width, height],
+        "frames": len(rows),
+        "fps_mean": float(1e3 / total.mean()) if len(total) else 0.0,
+        "frame_ms_mean": float(total.mean()) if len(total) else 0.0,
+        "frame_ms_median": float(np.median(total)) if len(total) else 0.0,
+        "frame_ms_p95": float(np.percentile(total, 95)) if len(total) else 0.0,
+        "systems_ms": systems,
+        "batching_ms": float(np.mean([r[2] for r in rows]) * 1e3) if rows else 0.0,
+        "draw_ms": float(np.mean([r[3] for r in rows]) * 1e3) if rows else 0.0,
+        "draw_calls": int(np.median([r[4] for r in rows])) if rows else 0,
+        "drawn_entities": scene.drawn_models,
+        "total_entities": scene.total_models,
+        "first_frame_s": float(first),
+    }
+
+
+def report(result: dict, as_json: bool) -> str:
+    if as_json:
+        return json.dumps(result)
+    r = result
+    systems = ", ".join(f"{k.replace('System', '').lower()} {v:.2f}" for k, v in r["systems_ms"].items())
+    return "\n".join([
+        f"backend {r['backend']}, {r['size'][0]}x{r['size'][1]}, {r['frames']} frames",
+        f"frame time: mean {r['frame_ms_mean']:.2f} ms ({r['fps_mean']:.1f} FPS), median "
+        f"{r['frame_ms_median']:.2f} ms, p95 {r['frame_ms_p95']:.2f} ms",
+        f"per frame: systems ({systems}) ms, batching {r['batching_ms']:.2f} ms, draw "
+        f"{r['draw_ms']:.2f} ms",
+        f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}",
+        f"time to first frame: {r['first_frame_s']:.3f} s",
+    ])
