@@ -66,16 +66,34 @@ class _CurveOverlay:
             self.samples = np.zeros((0, 3))
 
     def lines(self, arrays) -> Lines:
+        """World-space segments; paths in a static frame are transformed once and cached."""
         if not len(self.samples):
             return Lines()
-        parent = arrays.parent[self.rows]
+        if not hasattr(self, "_world"):
+            self._world = self._transform(arrays, np.arange(len(self.rows)))
+            parent = arrays.parent[self.rows]
+            moving = np.flatnonzero((parent >= 0) & arrays.dynamic[np.maximum(parent, 0)])
+            self._moving = moving
+            self._moving_samples = np.flatnonzero(np.isin(self.owner, moving))
+            self._colors = np.tile(CURVE_COLOR, (len(self.samples), 1))
+            self._pts = np.empty((2 * len(self.samples), 3))
+            self._pts[0::2], self._pts[1::2] = self._world, self._world[self.next]
+        elif len(self._moving):  # a segment's two ends lie on the same path
+            k = self._moving_samples
+            self._world[k] = self._transform(arrays, self._moving)
+            self._pts[2 * k], self._pts[2 * k + 1] = self._world[k], self._world[self.next[k]]
+        return Lines(self._pts, self._colors)
+
+    def _transform(self, arrays, curves: np.ndarray) -> np.ndarray:
+        """World positions of the samples of ``curves`` (indices), in sample order."""
+        parent = arrays.parent[self.rows[curves]]
         frames = np.where((parent >= 0)[:, None, None], arrays.world[np.maximum(parent, 0)],
-                          np.eye(4)) @ self.prefix
-        m = frames[self.owner]
-        world = np.einsum("nij,nj->ni", m[:, :3, :3], self.samples) + m[:, :3, 3]
-        pts = np.empty((2 * len(world), 3))
-        pts[0::2], pts[1::2] = world, world[self.next]
-        return Lines(pts, np.tile(CURVE_COLOR, (len(world), 1)))
+                          np.eye(4)) @ self.prefix[curves]
+        mine = np.isin(self.owner, curves)
+        local = np.searchsorted(curves, self.owner[mine])  # curves is sorted
+        m = frames[:, :3]  # (C, 3, 4)
+        out = np.einsum("nij,nj->ni", m[local, :, :3], self.samples[mine]) + m[local, :, 3]
+        return out
 
 
 def _sphere_lines(spheres: np.ndarray, segments: int = 24) -> Lines:
