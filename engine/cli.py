@@ -267,8 +267,12 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--bounds", action="store_true", help="show bounding spheres")
     render.add_argument("--normals", action="store_true", help="show vertex normals")
     render.set_defaults(run=cmd_render)
+    from engine.window import HELP
+
     run = commands.add_parser("run", help="open a window: fly the camera, toggle the views, "
-                              "click to pick (F1 in the window lists the keys)")
+                              "click to pick (F1 in the window lists the keys)",
+                              epilog="keys in the window:\n" + HELP,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
     _scene_arguments(run)
     run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
     run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
