@@ -42,7 +42,7 @@ def test_gl_matches_soft_on_every_teacher_scene(shared, tmp_path):
     for name, mae, over in worst:
         print(f"{name}: gl vs soft MAE {mae:.3f}, {100 * over:.2f} % over 32")
         assert mae <= 1.0, name
-        assert over <= 0.01, name
+        assert over <= 0.005, name
 
 
 def test_gl_ids_depth_and_colour_agree_with_soft(shared):

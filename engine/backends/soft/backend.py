@@ -94,8 +94,15 @@ class SoftBackend(Backend):
             for edges, ids in wire:
                 self._lines(edges[:, 0], edges[:, 1], np.tile(WIRE_COLOR, (len(ids), 1)), ids)
         if len(frame.lines.colors):
-            p = frame.lines.points
-            ph = np.concatenate([p, np.ones((len(p), 1))], axis=1) @ pv.T
+            # Camera-relative, then float32 like the GPU's vertex stage: long lines (the
+            # +-100000 axes) then land on the same pixels as the gl backend's.
+            eye = np.asarray(frame.camera_position, np.float64)
+            view = frame.view.copy()
+            view[:3, 3] = 0.0
+            vp32 = (frame.projection @ view).astype(np.float32)
+            p32 = (frame.lines.points - eye).astype(np.float32)
+            ph = (np.concatenate([p32, np.ones((len(p32), 1), np.float32)], axis=1)
+                  @ vp32.T).astype(np.float64)
             self._lines(ph[0::2], ph[1::2], frame.lines.colors, None)
 
     def _clear(self, frame: FrameData) -> None:
