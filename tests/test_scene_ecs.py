@@ -289,3 +289,25 @@ def test_missing_camera_frames_the_scene(ball):
     s.update(0.0)
     assert s.drawn_models == 1
     assert np.allclose(s.camera.look_at, [100, 0, 0])
+
+
+def test_path_polyline_stays_within_its_error_bound():
+    rng = np.random.default_rng(5)
+    loops = [rng.normal(size=(int(n), 3)) * 30 for n in rng.integers(4, 12, 15)]
+    loops.append(np.array([[0, 0, 4], [4, 0, 0], [0, 0, -4], [-4, 0, 0.0]]))  # a near-circle
+    curves = CurveSet(loops, np.ones(len(loops)))
+    for rel in (1e-2, 2e-4):
+        which, phase, counts = curves.polyline(rel)
+        pos = curves.evaluate_at(which, phase)[0]
+        start = 0
+        for i, k in enumerate(counts.tolist()):
+            idx = np.arange(start, start + k)
+            nxt = np.roll(idx, -1)
+            p0, p1 = phase[idx], phase[nxt]
+            mid = ((p0 + np.where(p1 < p0, p1 + 1, p1)) / 2) % 1
+            exact = curves.evaluate_at(np.full(k, i), mid)[0]
+            gap = np.linalg.norm(exact - (pos[idx] + pos[nxt]) / 2, axis=1).max()
+            assert gap <= rel * np.ptp(loops[i], axis=0).max()
+            start += k
+    coarse, fine = curves.polyline(1e-2)[2].sum(), curves.polyline(2e-4)[2].sum()
+    assert fine > 4 * coarse  # halving the error costs about sqrt(2) more samples per segment

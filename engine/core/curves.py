@@ -101,6 +101,34 @@ class CurveSet:
         every = np.arange(len(self))
         return self.evaluate_at(every, phases(t, self.periods))
 
+    def polyline(self, rel_error: float = 2e-4, max_per_segment: int = 64):
+        """Sample phases for drawing every loop as a closed polyline whose chords stay within
+        ``rel_error`` times the loop's size of the curve.
+
+        A segment's second derivative is linear in lt (P'' = 6 a0 lt + 2 a1), so its largest norm
+        m is at an end, and n uniform pieces deviate at most m / (8 n^2): each segment gets
+        n = ceil(sqrt(m / (8 rel_error size))) pieces (1 for a straight one).
+
+        Returns (curve (S,), phase (S,), count per loop (C,)) with each loop's samples in order.
+        """
+        if not len(self):
+            return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+        seg_curve = np.repeat(np.arange(len(self)), self.counts)
+        seg = np.arange(len(seg_curve)) - np.repeat(self.offsets, self.counts)
+        windows = self._windows[self._padded_start[seg_curve] + seg]  # (G, 4, 3)
+        coeff = np.einsum("ij,gjk->gik", CATMULL_ROM, windows)
+        bend = np.maximum(np.linalg.norm(2 * coeff[:, 1], axis=1),
+                          np.linalg.norm(6 * coeff[:, 0] + 2 * coeff[:, 1], axis=1))
+        size = np.array([np.ptp(self.points[o:o + n], axis=0).max()
+                         for o, n in zip(self.offsets.tolist(), self.counts.tolist())])
+        tol = rel_error * np.maximum(size, 1e-300)[seg_curve]
+        pieces = np.clip(np.ceil(np.sqrt(bend / (8 * tol))), 1, max_per_segment).astype(np.int64)
+        k = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+        curve = np.repeat(seg_curve, pieces)
+        phase = (np.repeat(seg, pieces) + k / np.repeat(pieces, pieces)) / self.counts[curve]
+        counts = np.bincount(curve, minlength=len(self))
+        return curve, phase, counts
+
     def prepare_frames(self, aligned: np.ndarray) -> None:
         """Precompute rotation-minimising up vectors for the loops ``aligned`` (indices)."""
         self.frames = _Frames(self, np.asarray(aligned, dtype=np.int64))

@@ -17,7 +17,9 @@ AXIS_LENGTH = 100_000.0
 CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white
 BOUNDS_COLOR = (1.0, 0.0, 0.0)
 NORMALS_COLOR = (0.0, 0.0, 1.0)
-SAMPLES_PER_SEGMENT = 32
+#: Largest gap between a drawn path and the exact curve, relative to the path's size: about 0.2
+#: pixels for a path filling a 1000-pixel view.
+PATH_ERROR = 2e-4
 _KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
 
@@ -53,9 +55,7 @@ class _CurveOverlay:
         self.prefix = np.array(prefixes).reshape(-1, 4, 4)
         if loops:
             curves = CurveSet(loops, periods)
-            n = curves.counts * SAMPLES_PER_SEGMENT
-            which = np.repeat(np.arange(len(loops)), n)
-            phase = np.concatenate([np.arange(k) / k for k in n])
+            which, phase, n = curves.polyline(PATH_ERROR)
             self.samples = curves.evaluate_at(which, phase)[0]          # (S, 3) local
             self.owner = which
             nxt = np.arange(len(which)) + 1
