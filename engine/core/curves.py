@@ -101,7 +101,7 @@ class CurveSet:
         every = np.arange(len(self))
         return self.evaluate_at(every, phases(t, self.periods))
 
-    def polyline(self, rel_error: float = 2e-4, max_per_segment: int = 64):
+    def polyline(self, rel_error: float = 2e-4, max_per_segment: int = 1024):
         """Sample phases for drawing every loop as a closed polyline whose chords stay within
         ``rel_error`` times the loop's size of the curve.
 
