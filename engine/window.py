@@ -13,7 +13,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
 
 from engine.core.frame import RenderOptions
 from engine.ecs.cameras import Inputs, controller_for

@@ -15,7 +15,7 @@ from PIL import Image
 
 from engine.ecs import load_scene
 from engine.render import metrics
-from engine.render.offscreen import render, render_frame
+from engine.render.offscreen import render
 from engine.render.reference import regenerate_scene
 
 # scene -> (MAE bound, chamfer bound or None); the targets
