@@ -297,8 +297,8 @@ def test_path_polyline_stays_within_its_error_bound():
     loops.append(np.array([[0, 0, 4], [4, 0, 0], [0, 0, -4], [-4, 0, 0.0]]))  # a near-circle
     curves = CurveSet(loops, np.ones(len(loops)))
     for rel in (1e-2, 2e-4):
-        which, phase, counts = curves.polyline(rel)
-        pos = curves.evaluate_at(which, phase)[0]
+        which, phase, counts, pos = curves.polyline(rel)
+        assert np.allclose(pos, curves.evaluate_at(which, phase)[0])
         start = 0
         for i, k in enumerate(counts.tolist()):
             idx = np.arange(start, start + k)

@@ -109,10 +109,11 @@ class CurveSet:
         m is at an end, and n uniform pieces deviate at most m / (8 n^2): each segment gets
         n = ceil(sqrt(m / (8 rel_error size))) pieces (1 for a straight one).
 
-        Returns (curve (S,), phase (S,), count per loop (C,)) with each loop's samples in order.
+        Returns (curve (S,), phase (S,), count per loop (C,), points (S, 3)) with each loop's
+        samples in order; the points are evaluated from the segments' coefficients directly.
         """
         if not len(self):
-            return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+            return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
         seg_curve = np.repeat(np.arange(len(self)), self.counts)
         seg = np.arange(len(seg_curve)) - np.repeat(self.offsets, self.counts)
         windows = self._windows[self._padded_start[seg_curve] + seg]  # (G, 4, 3)
@@ -125,9 +126,13 @@ class CurveSet:
         pieces = np.clip(np.ceil(np.sqrt(bend / (8 * tol))), 1, max_per_segment).astype(np.int64)
         k = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
         curve = np.repeat(seg_curve, pieces)
-        phase = (np.repeat(seg, pieces) + k / np.repeat(pieces, pieces)) / self.counts[curve]
+        lt = k / np.repeat(pieces, pieces)
+        phase = (np.repeat(seg, pieces) + lt) / self.counts[curve]
         counts = np.bincount(curve, minlength=len(self))
-        return curve, phase, counts
+        c = coeff[np.repeat(np.arange(len(seg_curve)), pieces)]  # (S, 4, 3), Horner below
+        lt = lt[:, None]
+        points = ((c[:, 0] * lt + c[:, 1]) * lt + c[:, 2]) * lt + c[:, 3]
+        return curve, phase, counts, points
 
     def prepare_frames(self, aligned: np.ndarray) -> None:
         """Precompute rotation-minimising up vectors for the loops ``aligned`` (indices)."""

@@ -55,8 +55,7 @@ class _CurveOverlay:
         self.prefix = np.array(prefixes).reshape(-1, 4, 4)
         if loops:
             curves = CurveSet(loops, periods)
-            which, phase, n = curves.polyline(PATH_ERROR)
-            self.samples = curves.evaluate_at(which, phase)[0]          # (S, 3) local
+            which, _, n, self.samples = curves.polyline(PATH_ERROR)    # samples (S, 3) local
             self.owner = which
             nxt = np.arange(len(which)) + 1
             ends = np.cumsum(n) - 1
