@@ -18,14 +18,15 @@ from engine.ecs.frame import build_frame
 from engine.render.offscreen import backend_for
 
 
-def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None) -> dict:
+def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None,
+          lod: bool = True) -> dict:
     from engine.ecs.scene import load_scene
 
     start = load_start if load_start is not None else time.perf_counter()
     scene = load_scene(scene_path, assets=assets)
     width, height = size or scene.window
     scene.aspect = width / height
-    options = RenderOptions()
+    options = RenderOptions(lod=lod)
     target = None
     rows = []
     first = None
@@ -62,6 +63,9 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "drawn_entities": scene.drawn_models,
         "total_entities": scene.total_models,
         "first_frame_s": float(first),
+        "lod": lod,
+        "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
+                             for b in frame.batches)),
     }
 
 
@@ -76,6 +80,7 @@ def report(result: dict, as_json: bool) -> str:
         f"{r['frame_ms_median']:.2f} ms, p95 {r['frame_ms_p95']:.2f} ms",
         f"per frame: systems ({systems}) ms, batching {r['batching_ms']:.2f} ms, draw "
         f"{r['draw_ms']:.2f} ms",
-        f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}",
+        f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}, "
+        f"{r['triangles']} triangles (LOD {'on' if r['lod'] else 'off'})",
         f"time to first frame: {r['first_frame_s']:.3f} s",
     ])

@@ -71,7 +71,7 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
     count = lambda kind: sum(isinstance(s, kind) for s in timed)  # noqa: E731
     aligned = sum(isinstance(s, CurveTranslate) and s.align for s in timed)
     triangles = sum(scene.meshes.meshes[h].triangle_count for h in arrays.model_mesh.tolist())
-    distinct = sum(m.triangle_count for m in scene.meshes.meshes)
+    distinct = sum(scene.meshes.meshes[h].triangle_count for h in scene.meshes.base_handles())
     center, radius = scene.bounds()
     lines = [
         f"scene: {scene.path}",
@@ -148,7 +148,7 @@ def cmd_render(args) -> int:
 
     options = RenderOptions(polygon=args.polygon, axes=not args.no_axes, curves=not args.no_curves,
                             bounds=args.bounds, normals=args.normals,
-                            cull_back=not args.no_cull)
+                            cull_back=not args.no_cull, lod=not args.no_lod)
     scene, _, _ = _load(args)
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
@@ -211,7 +211,8 @@ def cmd_bench(args) -> int:
     from engine.bench import bench, report
 
     start = time.perf_counter()
-    result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start)
+    result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start,
+                   lod=not args.no_lod)
     print(report(result, args.json))
     return 0
 
@@ -266,6 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--no-cull", action="store_true", help="draw back faces too")
     render.add_argument("--bounds", action="store_true", help="show bounding spheres")
     render.add_argument("--normals", action="store_true", help="show vertex normals")
+    render.add_argument("--no-lod", action="store_true",
+                        help="always draw full meshes (no coarser levels of detail)")
     render.set_defaults(run=cmd_render)
     from engine.window import HELP
 
@@ -284,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--frames", type=_count, default=100, metavar="N")
     bench.add_argument("--size", type=_size, default=None, metavar="WxH")
     bench.add_argument("--json", action="store_true", help="one JSON object instead of a table")
+    bench.add_argument("--no-lod", action="store_true", help="always draw full meshes")
     bench.set_defaults(run=cmd_bench)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")

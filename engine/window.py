@@ -22,6 +22,7 @@ HELP = """\
 arrows  orbit / look        [ /  zoom in / out        W A S D  move    Space Shift  up / down
 mouse   drag to orbit, wheel to zoom, click to pick an object
 F fill/wireframe   C back-face culling   X axes   L curves   B bounding spheres   N normals
+O levels of detail on/off
 P pause   , .  slower / faster time   U  HUD on/off   F1 or H  this help   F12 screenshot"""
 
 _TIME_SCALES = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
@@ -100,6 +101,7 @@ def make_window_class():
                        key.L: lambda: setattr(o, "curves", not o.curves),
                        key.B: lambda: setattr(o, "bounds", not o.bounds),
                        key.N: lambda: setattr(o, "normals", not o.normals),
+                       key.O: lambda: setattr(o, "lod", not o.lod),
                        key.P: lambda: setattr(self, "paused", not self.paused),
                        key.COMMA: lambda: setattr(self, "scale_index", max(0, self.scale_index - 1)),
                        key.PERIOD: lambda: setattr(self, "scale_index",

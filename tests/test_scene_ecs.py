@@ -311,3 +311,39 @@ def test_path_polyline_stays_within_its_error_bound():
             start += k
     coarse, fine = curves.polyline(1e-2)[2].sum(), curves.polyline(2e-4)[2].sum()
     assert fine > 4 * coarse  # halving the error costs about sqrt(2) more samples per segment
+
+
+def test_lod_levels_bound_their_error_and_save_triangles():
+    from engine.core.simplify import cluster_simplify, lod_chain
+
+    mesh = default_registry().get("sphere")(radius=2.0, slices=48, stacks=24)
+    chain = lod_chain(mesh)
+    assert len(chain) >= 2
+    counts = [mesh.triangle_count] + [level.triangle_count for level, _ in chain]
+    assert all(a > b for a, b in zip(counts, counts[1:]))
+    for cells in (16, 8):
+        level, error = cluster_simplify(mesh, cells)
+        assert error <= np.sqrt(3) * 4.0 / cells  # a vertex moves at most a cell's diagonal
+        assert np.isfinite(level.normals).all() and level.triangle_count > 0
+
+
+def test_far_models_draw_coarser_levels_with_the_same_picture(ball):
+    from engine.core.frame import RenderOptions
+    from engine.ecs.frame import build_frame
+    from engine.render import metrics
+    from engine.render.offscreen import render
+
+    write_3d(ball / "fine.3d", default_registry().get("sphere")(radius=1.0, slices=48, stacks=24))
+    near = GroupDesc(models=[model(ball, "near", "fine.3d")])
+    far = GroupDesc(steps=(Translate([0, 0, -400]),), models=[model(ball, "far", "fine.3d")])
+    s = scene_of(ball, near, far, camera=CameraDesc(np.array([0.0, 0.0, 6.0]), np.zeros(3),
+                                                    far=2000.0))
+    s.update(0.0)
+    frame = build_frame(s, 128, 128)
+    handles = {int(b.mesh) for b in frame.batches}
+    base = [h for h in s.meshes.base_handles() if s.meshes.names[h].endswith("fine.3d")][0]
+    assert base in handles and len(handles) == 2  # the near ball in full, the far one coarser
+    with_lod = render(s, 0.0, size=(128, 128), options=RenderOptions(axes=False, curves=False))
+    without = render(s, 0.0, size=(128, 128),
+                     options=RenderOptions(axes=False, curves=False, lod=False))
+    assert metrics.mae(with_lod, without) < 0.05

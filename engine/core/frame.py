@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 POLYGON_MODES = ("auto", "fill", "line")
+#: A coarser level of detail is drawn when its geometric error covers at most this many pixels.
+LOD_PIXELS = 0.5
 
 
 @dataclass(slots=True)
@@ -34,6 +36,7 @@ class RenderOptions:
     curves: bool = True
     bounds: bool = False
     normals: bool = False
+    lod: bool = True             # coarser meshes where the difference is under LOD_PIXELS
 
     def __post_init__(self):
         if self.polygon not in POLYGON_MODES:

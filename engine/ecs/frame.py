@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.core.curves import CurveSet
-from engine.core.frame import Batch, FrameData, LightData, Lines, RenderOptions
+from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import static_step_matrix
 
@@ -140,6 +140,27 @@ def light_data(scene) -> LightData:
     )
 
 
+def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.ndarray:
+    """Per model, the coarsest level of its mesh whose error, projected at the model's distance,
+    covers at most LOD_PIXELS pixels (error x scale / (distance tan(fov/2)) x height / 2)."""
+    arrays = scene.arrays
+    cam = scene.camera
+    spheres = arrays.spheres[len(arrays.entity) + models]
+    scale = spheres[:, 3] / np.maximum(scene.meshes.radii[mesh], 1e-300)  # world per mesh unit
+    distance = np.maximum(np.linalg.norm(spheres[:, :3] - cam.position, axis=1) - spheres[:, 3],
+                          cam.near)
+    pixels_per_unit = height / (2 * np.tan(np.radians(cam.fov_deg) / 2) * distance)
+    out = mesh.copy()
+    for base, chain in scene.meshes.lods.items():
+        rows = np.flatnonzero(mesh == base)
+        if not len(rows):
+            continue
+        for handle, error in chain:  # finest first: each coarser level that is good enough wins
+            ok = error * scale[rows] * pixels_per_unit[rows] <= LOD_PIXELS
+            out[rows[ok]] = handle
+    return out
+
+
 def build_frame(scene, width: int, height: int, options: RenderOptions | None = None) -> FrameData:
     """The FrameData of the scene's current state (call ``scene.update(t)`` first)."""
     options = options or RenderOptions()
@@ -152,6 +173,8 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     arrays = scene.arrays
     visible = scene.visible_models()
     mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
+    if options.lod and scene.meshes.lods:
+        mesh = choose_lods(scene, visible, mesh, height)
     order = np.lexsort((tex, mesh))
     visible, mesh, tex = visible[order], mesh[order], tex[order]
     cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1

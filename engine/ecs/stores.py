@@ -12,19 +12,35 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.core.bounds import bounding_sphere
+from engine.core.simplify import lod_chain
+
+#: Meshes smaller than this get no coarser levels (nothing to gain).
+LOD_MIN_TRIANGLES = 256
 from engine.core.mesh import MeshData
 
 
 @dataclass
 class MeshStore:
+    """Meshes by handle.  ``lods[h]`` lists the coarser levels of mesh h as (handle, error)
+    pairs, finest first (engine.core.simplify); the levels are meshes of the store too, so a
+    backend uploads them like any other."""
+
     meshes: list[MeshData] = field(default_factory=list)
     names: list[str] = field(default_factory=list)
+    lods: dict[int, list[tuple[int, float]]] = field(default_factory=dict)
     _centers: list[np.ndarray] = field(default_factory=list)
     _radii: list[float] = field(default_factory=list)
 
-    def add(self, mesh: MeshData, name: str) -> int:
+    def add(self, mesh: MeshData, name: str, with_lods: bool = True) -> int:
         center, radius = bounding_sphere(mesh.positions[np.unique(mesh.indices)]
                                          if mesh.triangle_count else mesh.positions)
+        handle = self._append(mesh, name, center, radius)
+        if with_lods and mesh.triangle_count >= LOD_MIN_TRIANGLES:
+            self.lods[handle] = [(self._append(level, f"{name} (lod {error:.3g})", center, radius),
+                                  error) for level, error in lod_chain(mesh)]
+        return handle
+
+    def _append(self, mesh, name, center, radius) -> int:
         self.meshes.append(mesh)
         self.names.append(name)
         self._centers.append(center)
@@ -39,8 +55,14 @@ class MeshStore:
     def radii(self) -> np.ndarray:
         return np.array(self._radii, dtype=np.float64)
 
+    def base_handles(self) -> list[int]:
+        """The handles of the loaded meshes themselves (not their LOD levels)."""
+        levels = {h for chain in self.lods.values() for h, _ in chain}
+        return [h for h in range(len(self.meshes)) if h not in levels]
+
     def __len__(self) -> int:
-        return len(self.meshes)
+        """How many meshes were loaded (LOD levels not counted)."""
+        return len(self.meshes) - sum(len(chain) for chain in self.lods.values())
 
 
 def checker_texture(size: int = 64, cells: int = 8) -> np.ndarray:
