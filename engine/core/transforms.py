@@ -62,6 +62,14 @@ def static_step_matrix(step) -> np.ndarray:
     raise TypeError(f"not a static step: {step!r}")
 
 
+def cofactor3(m: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) cofactor matrices of (n, 3, 3) ``m``: they transform normals like
+    inverse(transpose(m)) * det(m), but stay finite for singular m (a zero scale gives zero
+    normals, which the shading's normalisation handles), and flip with a negative determinant."""
+    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
+    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
+
+
 def max_axis_scale(matrices: np.ndarray) -> np.ndarray:
     """Largest column length of each upper-left 3x3: how much a unit sphere can grow.  (N,)"""
     m = np.asarray(matrices)[..., :3, :3]

@@ -14,6 +14,7 @@ import numpy as np
 from engine.backends.base import Backend
 from engine.backends.gl import shaders
 from engine.core.frame import FrameData
+from engine.core.transforms import cofactor3
 
 _CONTEXT_ERROR = None
 
@@ -52,11 +53,6 @@ def _layout(program, buffer, fields, divisor: str = ""):
         else:
             parts.append(f"{size}x")
     return (buffer, " ".join(parts) + divisor, *names)
-
-
-def _cofactor(m: np.ndarray) -> np.ndarray:
-    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
-    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
 
 
 class GLBackend(Backend):
@@ -165,7 +161,7 @@ class GLBackend(Backend):
             inst = np.zeros(len(models), dtype=[("m", "f4", 16), ("n", "f4", 9), ("k", "f4", 13),
                                                 ("id", "u4")])
             inst["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
-            inst["n"] = _cofactor(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
+            inst["n"] = cofactor3(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
             inst["k"] = batch.materials
             inst["id"] = batch.ids
             ibuf = ctx.buffer(inst.tobytes())

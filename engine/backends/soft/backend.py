@@ -17,6 +17,7 @@ from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
 from engine.core.frame import FrameData, LightData
+from engine.core.transforms import cofactor3
 
 log = logging.getLogger("engine.backends")
 
@@ -27,13 +28,6 @@ WIRE_COLOR = (1.0, 1.0, 1.0)
 SHADE_BLOCK = 1 << 16
 # varyings per corner: world position (3), normal (3), texcoord (2)
 _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
-
-
-def cofactor3(m: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) cofactor matrices: transform normals like inverse(transpose(M)) * det(M), but
-    finite for singular M (a zero scale gives zero normals, handled when normalising)."""
-    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
-    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
 
 
 class SoftBackend(Backend):

@@ -264,20 +264,11 @@ def _bilinear(chain: MipChain, fu: np.ndarray, fv: np.ndarray, level, out: np.nd
 
 
 def sample_level(chain: MipChain, u, v, level: int) -> np.ndarray:
-    """Bilinear GL_REPEAT sample of one mip level at (u, v); (N, 3) float32."""
+    """Bilinear GL_REPEAT sample of one mip level at (u, v); (N, 3) float32.  (A whole-number
+    lod samples exactly that level.)"""
     if not 0 <= level < chain.num_levels:
         raise IndexError(f"level {level} out of range for {chain!r}")
-    u, v = np.broadcast_arrays(np.ravel(u), np.ravel(v))
-    n = u.shape[0]
-    out = np.empty((n, 3), dtype=np.float32)
-    planar = np.empty((3, min(n, _CHUNK)), dtype=np.float32)
-    for start in range(0, n, _CHUNK):
-        stop = min(n, start + _CHUNK)
-        block = planar[:, :stop - start]
-        _bilinear(chain, _wrap_coord(_finite(u[start:stop])), _wrap_coord(_finite(v[start:stop])),
-                  int(level), block)
-        out[start:stop] = block.T
-    return out
+    return sample(chain, u, v, float(level))
 
 
 def sample(chain: MipChain, u, v, lod) -> np.ndarray:
