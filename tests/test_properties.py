@@ -80,3 +80,12 @@ def test_vertex_normals_of_slivers_duplicates_and_isolated_vertices():
     assert np.isfinite(n).all() and np.allclose(np.linalg.norm(n, axis=1), 1.0)
     assert np.allclose(n[3], [0, 0, 1]) and np.allclose(n[5], [0, 1, 0])  # isolated: +Y
     assert n[2, 2] > 0.999  # a sliver still contributes its (tiny, correct) direction
+
+
+def test_vertex_normals_of_a_mesh_near_the_float_limit_stay_finite():
+    """Found by the OBJ fuzz test: coordinates of 1e308 overflowed the degeneracy threshold."""
+    p = np.array([[0, 0, 0], [0, 0, 0], [1e308, 1e308, 1e308]])
+    n = vertex_normals(p, np.array([[0, 1, 2]]))
+    assert np.isfinite(n).all() and np.allclose(np.linalg.norm(n, axis=1), 1.0)
+    parse_obj("v 0 0 0\nv 0 0 0\nvt 0.5 0.5\nvn 0 0 1\nf 1 2 3\nf 1/1/1 2/1/1 3/1/1\n"
+              "v 1e308 1e308 1e308\n")

@@ -22,8 +22,9 @@ def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale: float = 1.0)
         valid : (N,) bool
     """
     v = np.asarray(vectors, dtype=np.float64)
-    length2 = np.einsum("ij,ij->i", v, v)
-    valid = length2 > EPS_NORMAL2 * scale * scale
+    with np.errstate(over="ignore", invalid="ignore"):
+        length2 = np.einsum("ij,ij->i", v, v)
+        valid = np.isfinite(length2) & (length2 > EPS_NORMAL2 * np.float64(scale) ** 2)
     if valid.all():  # the common case, in three numpy calls (this runs every frame)
         return v / np.sqrt(length2)[:, None], valid
     unit = np.empty_like(v)
@@ -63,6 +64,8 @@ def vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
         [np.bincount(corners, np.repeat(face[:, k], 3), minlength=len(p)) for k in range(3)],
         axis=1,
     )
-    scale = float(np.ptp(p, axis=0).max()) if len(p) else 1.0
-    unit, _ = normalize(acc, scale=max(scale, 1e-300) ** 2)
+    scale = np.float64(np.ptp(p, axis=0).max()) if len(p) else np.float64(1.0)
+    with np.errstate(over="ignore"):  # coordinates near 1e308: the threshold becomes inf
+        area_scale = np.maximum(scale, 1e-300) ** 2
+    unit, _ = normalize(acc, scale=area_scale)
     return unit
