@@ -1,8 +1,9 @@
 """``engine run``: a pyglet window that animates a scene, flies its camera and shows a HUD.
 
-Frames are drawn by the chosen backend offscreen (gl in its own context, soft in numpy) and
-shown as an image blitted by pyglet, with pyglet's HUD text on top: one path for both backends
-and every platform (a later step can render gl straight into the window's context).  Keys (also in ``HELP``): the
+Frames are drawn by the chosen backend offscreen: gl in the window's own GL context, its frame
+copied to the screen on the GPU; soft in numpy (and gl in a headless pyglet window, which keeps
+its own EGL context), read back and blitted by pyglet as an image.  pyglet's HUD text goes on
+top.  Keys (also in ``HELP``): the
 original's camera keys (arrows, ``[`` and ``/`` to zoom, WASD, Space, Shift), plus mouse drag
 and wheel, and the toggles below.  Input is plain events, so tests dispatch them to a headless
 window (``pyglet.options["headless"] = True``) and read the camera and the pixels back.
@@ -145,6 +146,14 @@ def make_window_class():
             w, h = self.get_framebuffer_size()
             self._backend = render_frame(self.scene, self.t, (w, h), self.options,
                                          self.backend_name, self.ctx)
+            if self.ctx is not None:  # gl in this window's context: copy on the GPU
+                import moderngl
+
+                self._backend.present(self.ctx.screen)
+                self.ctx.screen.use()  # pyglet's HUD draws next, into the window
+                self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+                self.ctx.viewport = (0, 0, w, h)
+                return
             rgb = self._backend.read_color()  # top row first: a negative pitch says so
             self.switch_to()  # the gl backend drew in its own context
             pyglet.image.ImageData(w, h, "RGB", rgb.tobytes(), pitch=-3 * w).blit(0, 0)

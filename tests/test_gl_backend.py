@@ -79,9 +79,9 @@ def test_gl_solid_colour_exact(tmp_path):
 def test_gl_matches_soft_on_the_original_projects_scenes(shared):
     for xml in sorted((shared / "seed-project" / "scenes").glob("*.xml")):
         scene = load_scene(xml)
-        soft = render(scene, 1.5, size=(256, 256), backend="soft")
-        gl = render(scene, 1.5, size=(256, 256), backend="gl")
+        soft = render(scene, 1.5, size=(512, 512), backend="soft")
+        gl = render(scene, 1.5, size=(512, 512), backend="gl")
         diff = np.abs(soft.astype(int) - gl).max(axis=2)
         mae, over = metrics.mae(soft, gl), float((diff > 32).mean())
         print(f"{xml.stem}: gl vs soft MAE {mae:.3f}, {100 * over:.2f} % over 32")
-        assert mae <= 1.5 and over <= 0.02, xml.stem
+        assert mae <= 1.0 and over <= 0.005, xml.stem

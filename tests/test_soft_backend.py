@@ -29,7 +29,7 @@ def quad(z=0.0, size=1.0) -> MeshData:
 
 def frame(batches, w=8, h=8, lines=None, filled=True, cull=True, eye=(0, 0, 5.0), lights=None):
     return FrameData(w, h, look_at(eye, (0, 0, 0)), perspective(60, w / h, 0.5, 100),
-                     np.asarray(eye, float), lights or LightData(), batches, lines or Lines(),
+                     np.asarray(eye, float), lights or LightData(), batches, (lines,) if lines else (),
                      filled=filled, lit=filled, cull_back=cull)
 
 

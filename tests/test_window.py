@@ -144,3 +144,45 @@ def test_no_display_is_one_line_and_exit_2(scene):
                           env=env)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "engine render" in done.stderr
+
+
+_SCREEN_PROBE = """
+import sys
+import numpy as np
+from engine.ecs import load_scene
+from engine.window import make_window_class
+win = make_window_class()(load_scene(sys.argv[1]), sys.argv[2])
+win.show_hud = False
+for _ in range(2):
+    win.switch_to(); win.dispatch_events(); win.on_draw(); win.flip()
+w, h = win.get_framebuffer_size()
+win.switch_to()
+import pyglet
+shot = pyglet.image.get_buffer_manager().get_color_buffer().get_image_data()
+screen = np.frombuffer(shot.get_data("RGB", 3 * w), np.uint8).reshape(h, w, 3)[::-1]
+np.save(sys.argv[3], screen)
+np.save(sys.argv[4], win._backend.read_color())
+"""
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_window_screen_shows_the_rendered_frame_under_xvfb(tmp_path, scene, backend):
+    """On a real (virtual) display the frame reaches the window: for gl as a GPU copy in the
+    window's context, for soft as a blitted image; the screen equals the backend's colour."""
+    import shutil
+    import subprocess
+    import sys
+
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run is not installed")
+    probe = tmp_path / "probe.py"
+    probe.write_text(_SCREEN_PROBE)
+    done = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", sys.executable,
+                           str(probe), str(scene.path), backend, str(tmp_path / "screen.npy"),
+                           str(tmp_path / "frame.npy")], capture_output=True, text=True,
+                          timeout=120, env={k: v for k, v in os.environ.items() if k != "DISPLAY"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    screen, frame = np.load(tmp_path / "screen.npy"), np.load(tmp_path / "frame.npy")
+    assert screen.shape == frame.shape == (48, 64, 3)
+    assert frame[24, 32].max() > 50  # the lit ball is there
+    assert np.array_equal(screen, frame)

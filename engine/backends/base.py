@@ -7,8 +7,8 @@ with ``upload``.  It must not touch the esper world, read files or know which sc
 Conventions both backends share (docs/ARCHITECTURE.md): OpenGL clip space (z in [-w, w]),
 pixel centres at +0.5, depth in [0, 1] with smaller = nearer and less-or-equal passing, colours
 float in [0, 1] inside and clamped on the final write, counter-clockwise front faces.  The
-lighting, texturing and line rules are written once in engine.backends.shading_spec (the
-equations of SEED_FEATURES.md section 4.6) and implemented by each backend.
+lighting equations are those of SEED_FEATURES.md section 4.6, written once per backend
+(soft/shading.py, gl/shaders.py) and held together by the gl-vs-soft image tests.
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ what makes the soft-vs-gl agreement tests meaningful.
     Batch.models          : (n, 4, 4) float64 world matrices of the instances of one
                             (mesh, texture) pair; materials (n, 13) float64 = diffuse rgb,
                             ambient rgb, specular rgb, emissive rgb, shininess; ids (n,) uint32
-    Lines.points          : (2K, 3) float64 segment end points in world space, colours (K, 3)
+    Lines.points          : (2K, 3) float64 segment end points in world space, colours (K, 3);
+                            FrameData.overlays is a tuple of them (axes, paths, bounds, ...)
     lights                : LightData arrays, world space (unaffected by group transforms)
 """
 
@@ -54,8 +55,23 @@ class Batch:
 
 @dataclass(slots=True)
 class Lines:
+    """Line segments.  ``key``, when not None, promises that a later Lines with the same key
+    holds the same segments: a backend may keep them uploaded and, while the camera and the
+    viewport stay put, keep their rasterized pixels too (the solar system's 514 000 static path
+    segments cost a software GL more than everything else in the frame)."""
+
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (2K, 3)
     colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (K, 3)
+    key: object = None
+
+    def anchor(self) -> np.ndarray:
+        """The centre of the segments' bounding box.  Both backends transform points relative
+        to it in float32 with :func:`lines_clip_matrix` (the anchor's offset from the camera is
+        taken in float64), so long or far lines keep their precision and the two land on the
+        same pixels."""
+        if not len(self.points):
+            return np.zeros(3)
+        return 0.5 * (self.points.min(axis=0) + self.points.max(axis=0))
 
     @staticmethod
     def concatenate(parts: list[Lines]) -> Lines:
@@ -64,6 +80,16 @@ class Lines:
             return Lines()
         return Lines(np.concatenate([p.points for p in parts]),
                      np.concatenate([p.colors for p in parts]))
+
+
+def lines_clip_matrix(frame: FrameData, anchor: np.ndarray) -> np.ndarray:
+    """float32 clip-from-(point - anchor): projection x view x translate(anchor), with the
+    camera position taken out in float64 first (see Lines.anchor)."""
+    view = frame.view.copy()
+    view[:3, 3] = 0.0
+    shift = np.eye(4)
+    shift[:3, 3] = np.asarray(anchor, np.float64) - np.asarray(frame.camera_position, np.float64)
+    return (frame.projection @ view @ shift).astype(np.float32)
 
 
 @dataclass(slots=True)
@@ -88,11 +114,18 @@ class FrameData:
     camera_position: np.ndarray
     lights: LightData
     batches: list[Batch]
-    lines: Lines
+    overlays: tuple         # of Lines, drawn with the depth test after the batches
     filled: bool            # polygon mode resolved: fill (True) or line
     lit: bool               # lighting on (filled and the scene has lights)
     cull_back: bool = True
     clear_color: tuple = (0.0, 0.0, 0.0)
+
+    @property
+    def lines(self) -> Lines:
+        """All overlay segments as one Lines (for backends that draw them in one go)."""
+        if len(self.overlays) == 1:
+            return self.overlays[0]
+        return Lines.concatenate(list(self.overlays))
 
     @property
     def clip_from_world(self) -> np.ndarray:

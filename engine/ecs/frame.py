@@ -6,6 +6,8 @@ esper queries per frame (lights and curve geometry are collected once per scene 
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from engine.core.curves import CurveSet
@@ -20,6 +22,7 @@ NORMALS_COLOR = (0.0, 0.0, 1.0)
 #: Largest gap between a drawn path and the exact curve, relative to the path's size: about 0.2
 #: pixels for a path filling a 1000-pixel view.
 PATH_ERROR = 2e-4
+_PATH_KEYS = itertools.count()  # a fresh key per scene's path overlay
 _KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
 
@@ -28,7 +31,7 @@ def axes_lines() -> Lines:
     pts = np.zeros((6, 3))
     for k in range(3):
         pts[2 * k, k], pts[2 * k + 1, k] = -AXIS_LENGTH, AXIS_LENGTH
-    return Lines(pts, np.eye(3))
+    return Lines(pts, np.eye(3), key="axes")
 
 
 class _CurveOverlay:
@@ -64,24 +67,30 @@ class _CurveOverlay:
         else:
             self.samples = np.zeros((0, 3))
 
-    def lines(self, arrays) -> Lines:
-        """World-space segments; paths in a static frame are transformed once and cached."""
+    def lines(self, arrays) -> tuple[Lines, Lines]:
+        """World-space segments as (paths in static frames, keyed: transformed once; paths in
+        moving frames, recomputed every frame)."""
         if not len(self.samples):
-            return Lines()
-        if not hasattr(self, "_world"):
-            self._world = self._transform(arrays, np.arange(len(self.rows)))
+            return Lines(), Lines()
+        if not hasattr(self, "_static"):
+            world = self._transform(arrays, np.arange(len(self.rows)))
             parent = arrays.parent[self.rows]
-            moving = np.flatnonzero((parent >= 0) & arrays.dynamic[np.maximum(parent, 0)])
-            self._moving = moving
-            self._moving_samples = np.flatnonzero(np.isin(self.owner, moving))
-            self._colors = np.tile(CURVE_COLOR, (len(self.samples), 1))
-            self._pts = np.empty((2 * len(self.samples), 3))
-            self._pts[0::2], self._pts[1::2] = self._world, self._world[self.next]
-        elif len(self._moving):  # a segment's two ends lie on the same path
-            k = self._moving_samples
-            self._world[k] = self._transform(arrays, self._moving)
-            self._pts[2 * k], self._pts[2 * k + 1] = self._world[k], self._world[self.next[k]]
-        return Lines(self._pts, self._colors)
+            moving = (parent >= 0) & arrays.dynamic[np.maximum(parent, 0)]
+            self._moving = np.flatnonzero(moving)
+            self._moving_samples = np.flatnonzero(moving[self.owner])
+            still = np.flatnonzero(~moving[self.owner])
+            self._static = self._segments(world, still, key=("paths", next(_PATH_KEYS)))
+        if not len(self._moving):
+            return self._static, Lines()
+        world = np.zeros((len(self.samples), 3))
+        world[self._moving_samples] = self._transform(arrays, self._moving)
+        return self._static, self._segments(world, self._moving_samples)
+
+    def _segments(self, world: np.ndarray, samples: np.ndarray, key=None) -> Lines:
+        """The segments from each of ``samples`` to the next sample of its (closed) path."""
+        pts = np.empty((2 * len(samples), 3))
+        pts[0::2], pts[1::2] = world[samples], world[self.next[samples]]
+        return Lines(pts, np.tile(CURVE_COLOR, (len(samples), 1)), key)
 
     def _transform(self, arrays, curves: np.ndarray) -> np.ndarray:
         """World positions of the samples of ``curves`` (indices), in sample order."""
@@ -188,11 +197,11 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
 
     overlays = []
     if options.axes:
-        overlays.append(axes_lines())
+        overlays.append(cache.setdefault("axes", axes_lines()))
     if options.curves:
         if "curves" not in cache:
             cache["curves"] = _CurveOverlay(scene)
-        overlays.append(cache["curves"].lines(arrays))
+        overlays.extend(cache["curves"].lines(arrays))
     if options.bounds:
         n_groups = len(arrays.entity)
         overlays.append(_sphere_lines(arrays.spheres[n_groups + visible]))
@@ -204,6 +213,7 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         width=width, height=height, view=scene.view_matrix(),
         projection=scene.projection_matrix(aspect),
         camera_position=np.asarray(scene.camera.position, np.float64),
-        lights=lights, batches=batches, lines=Lines.concatenate(overlays),
+        lights=lights, batches=batches,
+        overlays=tuple(o for o in overlays if len(o.colors)),
         filled=filled, lit=filled, cull_back=options.cull_back,
     )

@@ -3,8 +3,8 @@
     render(scene, t, size, options, backend)        -> (h, w, 3) uint8 RGB, top row first
     render_frame(scene, t, size, options, backend)  -> the backend, to read colour, depth, ids
 
-The backend instance is kept on the scene per (name, size), so meshes and textures are uploaded
-once however many frames are rendered.
+The backend instance is kept on the scene per name and size, so meshes and textures are uploaded
+once however many frames are rendered; a new size (a resized window) replaces the old instance.
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ def backend_for(scene, name: str, width: int, height: int, context=None):
     cache = scene.__dict__.setdefault("_backends", {})
     key = (name, width, height)
     if key not in cache:
+        for old in [k for k in cache if k[0] == name]:  # one instance per backend name
+            cache.pop(old).close()
         cls, _ = choose(name)
         backend = cls(width, height, context=context) if context is not None else cls(width, height)
         backend.upload(scene.meshes.meshes, scene.textures.images)

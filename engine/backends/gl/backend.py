@@ -13,6 +13,7 @@ import numpy as np
 
 from engine.backends.base import Backend
 from engine.backends.gl import shaders
+from engine.backends.gl.overlay import LineSets
 from engine.core.frame import FrameData
 from engine.core.transforms import cofactor3
 
@@ -75,6 +76,7 @@ class GLBackend(Backend):
 
     def __init__(self, width: int, height: int, context=None):
         super().__init__(width, height)
+        self._own_context = context is None
         self.ctx = context or _create_context()
         ctx = self.ctx
         self._color = ctx.texture((width, height), 4)
@@ -85,7 +87,8 @@ class GLBackend(Backend):
         self._programs: dict = {}
         self.meshes: list = []
         self.textures: list = []
-        self._line_vbo = None
+        self._overlays = None  # LineSets, made with the line program on first use
+        self._present = None   # a colour-only framebuffer to copy from, made on first use
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -143,9 +146,13 @@ class GLBackend(Backend):
         view = frame.view.copy()
         view[:3, 3] = 0.0  # rotation only: positions are camera-relative
         vp = (frame.projection @ view).astype(np.float32)
+        if self._overlays is None:
+            self._overlays = LineSets(ctx, self.width, self.height, self._program("lines"))
+        keyed = [lines for lines in frame.overlays if lines.key is not None]
+        cached = self._overlays.draw_keyed(keyed, frame)
         self.fbo.use()
-        ctx.viewport = (0, 0, self.width, self.height)
         self.fbo.clear(*frame.clear_color, 1.0, depth=1.0)
+        ctx.viewport = (0, 0, self.width, self.height)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<="
         if frame.cull_back:
@@ -186,26 +193,15 @@ class GLBackend(Backend):
             vao.release()
             ibuf.release()
         ctx.wireframe = False
-        if len(frame.lines.colors):
-            self._draw_lines(frame, vp, eye)
+        if cached:
+            self._overlays.composite(self.fbo_lines)
+        unkeyed = [lines for lines in frame.overlays if lines.key is None]
+        if unkeyed:
+            self.fbo_lines.use()
+            ctx.disable(moderngl.CULL_FACE)
+            for lines in unkeyed:
+                self._overlays.draw_unkeyed(lines, frame)
         ctx.finish()
-
-    def _draw_lines(self, frame, vp, eye) -> None:
-        import moderngl
-
-        ctx = self.ctx
-        self.fbo_lines.use()
-        ctx.disable(moderngl.CULL_FACE)
-        pts = (frame.lines.points - eye).astype(np.float32)
-        colors = np.repeat(frame.lines.colors.astype(np.float32), 2, axis=0)
-        data = np.hstack([pts, colors]).astype(np.float32)
-        vbo = ctx.buffer(data.tobytes())
-        prog = self._program("lines")
-        prog["view_projection"].write(vp.T.tobytes())
-        vao = ctx.vertex_array(prog, [(vbo, "3f 3f", "in_position", "in_color")])
-        vao.render(moderngl.LINES)
-        vao.release()
-        vbo.release()
 
     def read_color(self) -> np.ndarray:
         with self.ctx:
@@ -225,5 +221,27 @@ class GLBackend(Backend):
         raw = np.frombuffer(data, dtype=np.uint32).reshape(self.height, self.width)
         return np.ascontiguousarray(raw[::-1])
 
+    def present(self, framebuffer) -> None:
+        """Copy the last frame's colour into ``framebuffer`` of the same context (the window's
+        screen), on the GPU: no read-back."""
+        with self.ctx:
+            if self._present is None:
+                self._present = self.ctx.framebuffer([self._color])
+            self.ctx.copy_framebuffer(framebuffer, self._present)
+
     def close(self) -> None:
-        self.ctx.release()
+        """Free this backend's GL objects; the context too unless it was lent (a window's)."""
+        if self._own_context:
+            self.ctx.release()
+            return
+        with self.ctx:
+            if self._overlays is not None:
+                self._overlays.release()
+            for obj in (self.fbo, self.fbo_lines, self._present, self._color, self._ids,
+                        self._depth, *self._programs.values(), *self.textures):
+                if obj is not None:
+                    obj.release()
+            for vbo, ibo, _ in self.meshes:
+                vbo.release()
+                ibo.release()
+        self.meshes, self.textures, self._programs = [], [], {}

@@ -16,7 +16,7 @@ from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
-from engine.core.frame import FrameData, LightData
+from engine.core.frame import FrameData, LightData, lines_clip_matrix
 from engine.core.transforms import cofactor3
 
 log = logging.getLogger("engine.backends")
@@ -87,17 +87,13 @@ class SoftBackend(Backend):
         else:
             for edges, ids in wire:
                 self._lines(edges[:, 0], edges[:, 1], np.tile(WIRE_COLOR, (len(ids), 1)), ids)
-        if len(frame.lines.colors):
-            # Camera-relative, then float32 like the GPU's vertex stage: long lines (the
-            # +-100000 axes) then land on the same pixels as the gl backend's.
-            eye = np.asarray(frame.camera_position, np.float64)
-            view = frame.view.copy()
-            view[:3, 3] = 0.0
-            vp32 = (frame.projection @ view).astype(np.float32)
-            p32 = (frame.lines.points - eye).astype(np.float32)
+        for lines in frame.overlays:  # the GPU's vertex stage: float32, anchored (Lines.anchor)
+            anchor = lines.anchor()
+            m32 = lines_clip_matrix(frame, anchor)
+            p32 = (lines.points - anchor).astype(np.float32)
             ph = (np.concatenate([p32, np.ones((len(p32), 1), np.float32)], axis=1)
-                  @ vp32.T).astype(np.float64)
-            self._lines(ph[0::2], ph[1::2], frame.lines.colors, None)
+                  @ m32.T).astype(np.float64)
+            self._lines(ph[0::2], ph[1::2], lines.colors, None)
 
     def _clear(self, frame: FrameData) -> None:
         n = self.width * self.height

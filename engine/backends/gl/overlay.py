@@ -1,0 +1,138 @@
+"""Overlay lines for the GL backend: keyed line sets stay uploaded, and their pixels stay drawn.
+
+A Lines with a ``key`` promises unchanged segments (FrameData docs).  Such sets are uploaded once,
+relative to their anchor (Lines.anchor, as the soft backend transforms them), and drawn into a private colour
++ depth target; while the view, projection, camera position and viewport stay the same, that
+target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
+depth passes the frame's depth test ("<=", as the lines themselves would, ties included, since
+they were rasterized with the same transform) -- the picture of drawing the segments again, for
+the price of a screen of texel fetches.  On llvmpipe the 514 000 static path segments of the
+solar system take ~130 ms to draw and the pass a few.
+
+Lines without a key are uploaded and drawn each frame, after the triangles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.frame import lines_clip_matrix
+
+
+COMPOSITE_VERTEX = """
+#version 330
+void main() {  // one triangle covering the viewport
+    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
+    gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
+}
+"""
+
+COMPOSITE_FRAGMENT = """
+#version 330
+uniform sampler2D line_color;
+uniform sampler2D line_depth;
+layout(location = 0) out vec4 out_color;
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    float d = texelFetch(line_depth, p, 0).r;
+    if (d >= 1.0) discard;  // no segment here
+    gl_FragDepth = d;
+    out_color = texelFetch(line_color, p, 0);
+}
+"""
+
+
+class LineSets:
+    def __init__(self, ctx, width: int, height: int, program):
+        self.ctx, self.program = ctx, program
+        self._composite = ctx.program(vertex_shader=COMPOSITE_VERTEX,
+                                      fragment_shader=COMPOSITE_FRAGMENT)
+        self._composite["line_color"].value = 0
+        self._composite["line_depth"].value = 1
+        self._quad = ctx.vertex_array(self._composite, [])
+        self.width, self.height = width, height
+        self._uploaded: dict = {}   # key -> (vbo, vao, origin)
+        self._target = None         # (framebuffer, colour, depth), made on first use
+        self._state = None          # what the target's pixels were drawn for
+
+    def _upload(self, lines):
+        """A buffer and vertex array of anchored positions and colours, and the anchor."""
+        anchor = lines.anchor()
+        data = np.empty((len(lines.points), 2, 3), np.float32)  # (position, colour) per point
+        np.subtract(lines.points, anchor, out=data[:, 0], casting="same_kind")
+        data.reshape(-1, 2, 2, 3)[:, :, 1] = lines.colors[:, None]
+        vbo = self.ctx.buffer(data.tobytes())
+        vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_position", "in_color")])
+        return vbo, vao, anchor
+
+    def _render(self, vao, frame, anchor: np.ndarray) -> None:
+        import moderngl
+
+        self.program["view_projection"].write(lines_clip_matrix(frame, anchor).T.tobytes())
+        vao.render(moderngl.LINES)
+
+    def draw_keyed(self, keyed, frame) -> bool:
+        """Bring the cached target up to date for the keyed sets and this view; False when
+        there is nothing keyed."""
+        import moderngl
+
+        if not keyed:
+            return False
+        clear = tuple(frame.clear_color)
+        state = (tuple(lines.key for lines in keyed), frame.view.tobytes(),
+                 frame.projection.tobytes(), frame.camera_position.tobytes(), clear)
+        if state != self._state:
+            keys = set(state[0])
+            for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
+                vbo, vao, _ = self._uploaded.pop(key)
+                vao.release()
+                vbo.release()
+            if self._target is None:
+                colour = self.ctx.texture((self.width, self.height), 4)
+                depth = self.ctx.depth_texture((self.width, self.height))
+                depth.compare_func = ""  # read as values, not as a shadow comparison
+                self._target = (self.ctx.framebuffer([colour], depth), colour, depth)
+            fbo = self._target[0]
+            fbo.use()
+            self.ctx.viewport = (0, 0, self.width, self.height)
+            fbo.clear(*clear, 1.0, depth=1.0)
+            self.ctx.enable(moderngl.DEPTH_TEST)
+            self.ctx.disable(moderngl.CULL_FACE)
+            self.ctx.depth_func = "<="
+            for lines in keyed:
+                if lines.key not in self._uploaded:
+                    self._uploaded[lines.key] = self._upload(lines)
+                _, vao, anchor = self._uploaded[lines.key]
+                self._render(vao, frame, anchor)
+            self._state = state
+        return True
+
+    def composite(self, fbo) -> None:
+        """Into ``fbo`` (colour + depth, depth test on): the cached segments' pixels."""
+        import moderngl
+
+        fbo.use()
+        self.ctx.viewport = (0, 0, self.width, self.height)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self._target[1].use(0)
+        self._target[2].use(1)
+        self._quad.render(moderngl.TRIANGLES, vertices=3)
+
+    def draw_unkeyed(self, lines, frame) -> None:
+        """Segments that may change from frame to frame: uploaded, drawn, freed."""
+        vbo, vao, anchor = self._upload(lines)
+        self._render(vao, frame, anchor)
+        vao.release()
+        vbo.release()
+
+    def release(self) -> None:
+        self._quad.release()
+        self._composite.release()
+        for vbo, vao, _ in self._uploaded.values():
+            vao.release()
+            vbo.release()
+        self._uploaded.clear()
+        if self._target is not None:
+            for obj in self._target:
+                obj.release()
+            self._target, self._state = None, None
