@@ -120,8 +120,8 @@ class CurveSet:
         coeff = np.einsum("ij,gjk->gik", CATMULL_ROM, windows)
         bend = np.maximum(np.linalg.norm(2 * coeff[:, 1], axis=1),
                           np.linalg.norm(6 * coeff[:, 0] + 2 * coeff[:, 1], axis=1))
-        size = np.array([np.ptp(self.points[o:o + n], axis=0).max()
-                         for o, n in zip(self.offsets.tolist(), self.counts.tolist())])
+        size = (np.maximum.reduceat(self.points, self.offsets, axis=0)
+                - np.minimum.reduceat(self.points, self.offsets, axis=0)).max(axis=1)
         tol = rel_error * np.maximum(size, 1e-300)[seg_curve]
         pieces = np.clip(np.ceil(np.sqrt(bend / (8 * tol))), 1, max_per_segment).astype(np.int64)
         k = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
@@ -129,9 +129,13 @@ class CurveSet:
         lt = k / np.repeat(pieces, pieces)
         phase = (np.repeat(seg, pieces) + lt) / self.counts[curve]
         counts = np.bincount(curve, minlength=len(self))
-        c = coeff[np.repeat(np.arange(len(seg_curve)), pieces)]  # (S, 4, 3), Horner below
+        owner = np.repeat(np.arange(len(seg_curve)), pieces)
         lt = lt[:, None]
-        points = ((c[:, 0] * lt + c[:, 1]) * lt + c[:, 2]) * lt + c[:, 3]
+        points = coeff[:, 0][owner] * lt  # Horner, one coefficient gathered at a time
+        for j in (1, 2):
+            points += coeff[:, j][owner]
+            points *= lt
+        points += coeff[:, 3][owner]
         return curve, phase, counts, points
 
     def prepare_frames(self, aligned: np.ndarray) -> None:
