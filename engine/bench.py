@@ -18,8 +18,18 @@ from engine.ecs.frame import build_frame
 from engine.render.offscreen import backend_for
 
 
+def _orbit(camera, degrees: float) -> None:
+    """Turn the camera's position about its lookAt point, around its up axis."""
+    axis = np.asarray(camera.up, np.float64)
+    axis = axis / max(np.linalg.norm(axis), 1e-300)
+    a = np.radians(degrees)
+    r = np.asarray(camera.position, np.float64) - camera.look_at
+    r = (r * np.cos(a) + np.cross(axis, r) * np.sin(a) + axis * (axis @ r) * (1 - np.cos(a)))
+    camera.position = np.asarray(camera.look_at, np.float64) + r
+
+
 def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None,
-          lod: bool = True) -> dict:
+          lod: bool = True, orbit_deg: float = 0.0) -> dict:
     from engine.ecs.scene import load_scene
 
     start = load_start if load_start is not None else time.perf_counter()
@@ -32,6 +42,8 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
     first = None
     for i in range(frames + 1):
         t0 = time.perf_counter()
+        if orbit_deg and i:
+            _orbit(scene.camera, orbit_deg)
         scene.update(i / 60)
         t1 = time.perf_counter()
         frame = build_frame(scene, width, height, options)
@@ -64,6 +76,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "total_entities": scene.total_models,
         "first_frame_s": float(first),
         "lod": lod,
+        "orbit_deg": orbit_deg,
         "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
                              for b in frame.batches)),
     }
@@ -82,5 +95,6 @@ def report(result: dict, as_json: bool) -> str:
         f"{r['draw_ms']:.2f} ms",
         f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}, "
         f"{r['triangles']} triangles (LOD {'on' if r['lod'] else 'off'})",
-        f"time to first frame: {r['first_frame_s']:.3f} s",
+        f"time to first frame: {r['first_frame_s']:.3f} s"
+        + (f"; camera turning {r['orbit_deg']:g} deg per frame" if r["orbit_deg"] else ""),
     ])

@@ -212,7 +212,7 @@ def cmd_bench(args) -> int:
 
     start = time.perf_counter()
     result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start,
-                   lod=not args.no_lod)
+                   lod=not args.no_lod, orbit_deg=args.orbit)
     print(report(result, args.json))
     return 0
 
@@ -288,6 +288,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--size", type=_size, default=None, metavar="WxH")
     bench.add_argument("--json", action="store_true", help="one JSON object instead of a table")
     bench.add_argument("--no-lod", action="store_true", help="always draw full meshes")
+    bench.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
+                       help="turn the camera DEG degrees about its lookAt point every frame "
+                            "(a moving view: nothing cached per view survives)")
     bench.set_defaults(run=cmd_bench)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")
