@@ -347,3 +347,26 @@ def test_far_models_draw_coarser_levels_with_the_same_picture(ball):
     without = render(s, 0.0, size=(128, 128),
                      options=RenderOptions(axes=False, curves=False, lod=False))
     assert metrics.mae(with_lod, without) < 0.05
+
+
+@pytest.mark.parametrize("groups", [
+    [GroupDesc()],
+    [GroupDesc(children=[GroupDesc(), GroupDesc()])],
+    [GroupDesc(steps=(TimedRotate(4.0, np.array([0.0, 1.0, 0.0])),))],
+])
+def test_scenes_without_models_have_empty_bounds_and_no_nan(ball, groups):
+    """Groups with nothing in them (the original's empty-group NaN, SEED_FEATURES 9.10): empty
+    spheres (radius -1), finite centres, no floating-point warning, a black frame."""
+    import warnings
+
+    from engine.render.offscreen import render
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene = scene_of(ball, *groups)
+        scene.update(1.0)
+        image = render(scene, 1.0, size=(16, 16))
+    assert np.isfinite(scene.arrays.spheres).all()
+    assert (scene.arrays.spheres[:, 3] < 0).all()
+    assert scene.drawn_models == 0
+    assert image.shape == (16, 16, 3)

@@ -104,12 +104,13 @@ def merge_spheres(centers: np.ndarray, radii: np.ndarray, starts: np.ndarray, ru
         lo, hi = c - r[:, None], c + r[:, None]
     box_lo = np.minimum.reduceat(lo, starts, axis=0)
     box_hi = np.maximum.reduceat(hi, starts, axis=0)
+    ok = np.isfinite(box_lo[:, 0])  # an all-empty run has an inverted infinite box
+    if not ok.all():
+        box_lo[~ok], box_hi[~ok] = 0.0, 0.0
     mid = (box_lo + box_hi) * 0.5
     d = c - mid[run]
     reach = np.sqrt(np.einsum("ij,ij->i", d, d)) + r
     if empty.any():
         reach[empty] = -np.inf
-        ok = np.isfinite(box_lo[:, 0])
-        mid[~ok] = 0.0
         return mid, np.where(ok, np.maximum.reduceat(reach, starts), -1.0)
     return mid, np.maximum.reduceat(reach, starts)
