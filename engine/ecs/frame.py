@@ -99,8 +99,12 @@ class _CurveOverlay:
                           np.eye(4)) @ self.prefix[curves]
         mine = np.isin(self.owner, curves)
         local = np.searchsorted(curves, self.owner[mine])  # curves is sorted
-        m = frames[:, :3]  # (C, 3, 4)
-        out = np.einsum("nij,nj->ni", m[local, :, :3], self.samples[mine]) + m[local, :, 3]
+        pts = self.samples[mine]
+        out = np.empty_like(pts)
+        for i in range(3):  # row by row: gathers of (S,) columns, not of (S, 3, 4) matrices
+            out[:, i] = frames[local, i, 3]
+            for j in range(3):
+                out[:, i] += frames[local, i, j] * pts[:, j]
         return out
 
 
