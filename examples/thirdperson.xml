@@ -3,11 +3,10 @@
      away from the camera), Space and Shift lift and lower it, the arrows or a mouse drag turn the
      camera around it.
 
-     The window places the player's group at the camera's lookAt each frame, its +Z turned away
-     from the camera, in place of the group's own transform.  So the group's transform here is
-     exactly that placement (at the lookAt, no turn, with the camera behind it on -Z), and a
-     still render (`engine render`) shows the player where the window starts it.  The player's
-     shape lives in child groups, which the window keeps. -->
+     The player's group is placed at the camera's lookAt, its +Z turned away from the camera,
+     and then its own transform applies (as in the original engine): so the group's steps are
+     relative to the player's origin.  A still render (`engine render`) shows the player where
+     the window starts it. -->
 <world>
     <window width="640" height="480" />
     <camera type="thirdperson">
@@ -16,7 +15,6 @@
         <up x="0" y="1" z="0" />
         <projection fov="55" near="0.3" far="200" />
         <group>
-            <transform> <translate x="1.5" y="0.9" z="-1.5" /> </transform>
             <!-- body: a cylinder from the feet (0.9 below the player's origin) to the shoulders -->
             <group>
                 <transform> <translate x="0" y="-0.9" z="0" /> <scale x="0.35" y="1.2" z="0.35" /> </transform>

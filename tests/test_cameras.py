@@ -95,3 +95,40 @@ def test_third_person_walks_the_player_and_keeps_it_facing_away():
     view = target - c.camera.position
     assert np.dot(forward, view / np.linalg.norm(view)) > 0.9  # +Z away from the camera
     assert np.allclose(m[:3, 3], target)
+
+
+def test_player_placement_composes_with_the_players_own_transform(tmp_path):
+    """As the original: player world = translate(lookAt) rotate(heading) @ the player group's
+    own steps (the thirdPerson scene scales and centres homer in them), timed steps included;
+    a scene places its player at load, so a still render matches the window's first frame."""
+    from engine.ecs import load_scene
+    from engine.ecs.cameras import player_placement
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "b.3d", default_registry().get("sphere")(radius=1, slices=8, stacks=4))
+    (tmp_path / "s.xml").write_text(
+        "<world><camera type='thirdperson'><position x='3' y='2' z='3'/><lookAt x='1' y='0' "
+        "z='-1'/><group><transform><scale x='2' y='2' z='2'/><translate x='0.5' y='0' z='0'/>"
+        "<rotate time='4' x='0' y='1' z='0'/></transform><models><model file='b.3d' "
+        "name='me'/></models></group></camera></world>")
+    scene = load_scene(tmp_path / "s.xml")
+    row = scene.arrays.row_of[scene.camera.player]
+    own = np.diag([2.0, 2, 2, 1])
+    own[0, 3] = 1.0                                  # scale 2 then translate 0.5: x + 1
+
+    def spin(t):
+        a = np.radians(360 * t / 4)
+        r = np.eye(4)
+        r[0, 0], r[0, 2], r[2, 0], r[2, 2] = np.cos(a), np.sin(a), -np.sin(a), np.cos(a)
+        return r
+
+    scene.update(1.0)
+    placed = player_placement(scene.camera)
+    assert np.allclose(placed[:3, 3], [1, 0, -1])
+    assert np.allclose(scene.arrays.world[row], placed @ own @ spin(1.0))
+    moved = placed.copy()
+    moved[:3, 3] += [0, 0, 5]
+    scene.set_player_matrix(moved)
+    scene.update(2.0)
+    assert np.allclose(scene.arrays.world[row], moved @ own @ spin(2.0))

@@ -382,6 +382,7 @@ def test_third_person_camera_looks_at_and_follows_the_player(built):
     scene.update(0.0)
     row = scene.arrays.row_of[camera.player]
     # the window's placement of the player is the scene's own: a still render is its first frame
+    # (the player's root group has no steps of its own here)
     assert np.allclose(controller.player_matrix(), scene.arrays.world[row])
     backend = render_frame(scene, 0.0, SIZE)
     w, h = SIZE

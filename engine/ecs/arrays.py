@@ -59,6 +59,11 @@ class SceneArrays:
         for i in static:
             self.local[i] = static_local(self.steps[i])
         self.program = AnimationProgram(self.animated, [self.steps[i] for i in self.animated])
+        # driven rows (the player): local = placement (set from outside) @ the group's own steps
+        self.driven_rows = np.flatnonzero(self._driven)
+        self.placement = identities(len(self.driven_rows))
+        self._driven_own = self.local[self.driven_rows].copy()
+        self._driven_timed = np.isin(self.driven_rows, self.animated)
         self.world = identities(g)
         self.spheres = np.zeros((g + m, 4))
         self.spheres[:, 3] = -1.0
@@ -88,6 +93,7 @@ class SceneArrays:
         self.entity = np.array([groups[i].entity for i in order], dtype=np.int64)
         self.parent = np.where(parent[order] >= 0, new_of_old[np.maximum(parent[order], 0)], -1)
         self.depth, self.dynamic = depth[order], dynamic[order]
+        self._driven = np.array([s.driven for s in groups], dtype=bool)[order]
         self.steps = [groups[i].steps for i in order]
         self.animated = np.flatnonzero(timed[order])
         self._animated_set = set(self.animated.tolist())
@@ -137,9 +143,13 @@ class SceneArrays:
     # ------------------------------------------------------------------ per-frame kernels
 
     def animate(self, t: float) -> None:
-        """Local matrices of the groups with timed steps, at time t."""
+        """Local matrices of the groups with timed steps at time t, and of the driven ones."""
         if len(self.animated):
             self.program.write(self.local, t)
+        if len(self.driven_rows):
+            own = self._driven_own.copy()
+            own[self._driven_timed] = self.local[self.driven_rows[self._driven_timed]]
+            self.local[self.driven_rows] = self.placement @ own
 
     def propagate(self, every: bool = False) -> None:
         """world = parent world @ local, one batched product per level (moving rows only)."""

@@ -168,13 +168,19 @@ class ThirdPersonController(OrbitalController):
         super().update(dt, Inputs(held - set(self.WALK), inputs.drag, inputs.wheel))
 
     def player_matrix(self) -> np.ndarray:
-        d = np.asarray(self.camera.look_at, float) - np.asarray(self.camera.position, float)
-        angle = math.atan2(d[0], d[2])  # the player's +Z faces away from the camera
-        c, s = math.cos(angle), math.sin(angle)
-        m = np.eye(4)
-        m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, s, -s, c
-        m[:3, 3] = self.camera.look_at
-        return m
+        return player_placement(self.camera)
+
+
+def player_placement(camera: Camera) -> np.ndarray:
+    """translate(lookAt) rotate(atan2(d.x, d.z), Y): the player at the camera's target with its
+    +Z facing away from the camera (d = lookAt - position)."""
+    d = np.asarray(camera.look_at, float) - np.asarray(camera.position, float)
+    angle = math.atan2(d[0], d[2])
+    c, s = math.cos(angle), math.sin(angle)
+    m = np.eye(4)
+    m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, s, -s, c
+    m[:3, 3] = camera.look_at
+    return m
 
 
 CONTROLLERS = {"orbital": OrbitalController, "free": FreeController,

@@ -21,6 +21,7 @@ from engine.core.camera import look_at, perspective
 from engine.core.memory import retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
+from engine.ecs.cameras import player_placement
 from engine.ecs.components import (
     BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Player, Texture,
     Transform, WorldTransform,
@@ -59,6 +60,8 @@ class Scene:
             self._rebuild()
             self._camera = camera_component(desc.camera, player, self.bounds())
             self.camera_entity = esper.create_entity(self._camera)
+        if self._camera.player is not None:  # where the window's camera starts it, for renders
+            self.set_player_matrix(player_placement(self._camera))
         self.systems = sorted((system(self) for system in DEFAULT_SYSTEMS),
                               key=lambda s: -s.priority)
 
@@ -105,6 +108,8 @@ class Scene:
                   for e, (_, t) in esper.get_components(Group, Transform)]
         models = [ModelSpec(e, parent_of[e], m.handle) for e, m in esper.get_component(Mesh)]
         arrays = self.arrays = SceneArrays(groups, models, self.meshes.centers, self.meshes.radii)
+        if getattr(self, "_player_placement", None) is not None:
+            self.set_player_matrix(self._player_placement)
         n_groups = len(arrays.entity)
         for row, entity in enumerate(arrays.entity.tolist()):
             esper.add_component(entity, WorldTransform(arrays.world[row]))
@@ -145,11 +150,15 @@ class Scene:
                 self.timings[type(system).__name__] = (time.perf_counter() - start) * 1e3
 
     def set_player_matrix(self, matrix: np.ndarray) -> None:
-        """Place the third-person player's root group (its local matrix; applied at the next
-        update).  Does nothing in a scene without a player."""
+        """Place the third-person player: its root group's matrix becomes ``matrix`` @ the
+        group's own transform (as the original: translate(lookAt) rotate(heading) then the
+        player's XML steps), from the next update.  Does nothing in a scene without a player."""
         player = self._camera.player
         if player is not None:
-            self.arrays.local[self.arrays.row_of[player]] = matrix
+            row = self.arrays.row_of[player]
+            k = int(np.searchsorted(self.arrays.driven_rows, row))
+            self.arrays.placement[k] = matrix
+            self._player_placement = np.array(matrix, np.float64)  # kept over a _rebuild
 
     @property
     def camera(self) -> Camera:
