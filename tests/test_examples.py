@@ -244,12 +244,13 @@ def test_animation_turns_and_flies_along_its_aligned_path(built):
 
 @pytest.fixture(scope="module")
 def light_renders(built):
-    """{kind: (scene, image, ids)} of the three light scenes (the same stage, one light each)."""
+    """{kind: (scene, image, ids)} of the three light scenes (the same stage, one light each),
+    without the axes (lines keep the id of the surface under them)."""
     out = {}
     for kind in ("point", "directional", "spot"):
         scene = load(built, f"light_{kind}")
         assert [light.kind for light in scene.lights()] == [kind]
-        backend = render_frame(scene, 0.0, SIZE)
+        backend = render_frame(scene, 0.0, SIZE, RenderOptions(axes=False))
         out[kind] = scene, backend.read_color(), backend.read_ids()
     return out
 

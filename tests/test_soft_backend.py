@@ -72,7 +72,7 @@ def test_filled_quad_depth_test_and_emissive_colour():
         img = b.read_color()
         assert tuple(img[4, 4]) == (255, 0, 0) and tuple(img[0, 0]) == (0, 255, 0)
         assert b.read_ids()[4, 4] == 10 and b.read_ids()[0, 0] == 11
-        assert b.read_depth()[4, 4] < b.read_depth()[0, 0] < 1.0
+        assert b.read_depth()[4, 4] > b.read_depth()[0, 0] > 0.0  # reversed Z: nearer larger
 
 
 def test_back_faces_are_culled_unless_told_otherwise():

@@ -4,8 +4,9 @@ A backend has one job: take a FrameData (engine.core.frame) and produce a colour
 buffer and an entity-id buffer, all **top row first**, for meshes and textures it was given once
 with ``upload``.  It must not touch the esper world, read files or know which scene it draws.
 
-Conventions both backends share (docs/ARCHITECTURE.md): OpenGL clip space (z in [-w, w]),
-pixel centres at +0.5, depth in [0, 1] with smaller = nearer and less-or-equal passing, colours
+Conventions both backends share (docs/ARCHITECTURE.md): FrameData in OpenGL conventions, drawn
+with reversed Z (engine.core.depth: depth 1 at the near plane, 0 at the far plane and where
+nothing is drawn, float32, greater-or-equal passing), pixel centres at +0.5, colours
 float in [0, 1] inside and clamped on the final write, counter-clockwise front faces.  The
 lighting equations are those of SEED_FEATURES.md section 4.6, written once per backend
 (soft/shading.py, gl/shaders.py) and held together by the gl-vs-soft image tests.
@@ -46,7 +47,8 @@ class Backend:
         raise NotImplementedError(f"{self.name} backend does not implement read_color")
 
     def read_depth(self) -> np.ndarray:
-        """(height, width) float32 in [0, 1] (1 = nothing drawn), top row first."""
+        """(height, width) float32 in [0, 1], reversed Z (1 = near plane, 0 = far plane or
+        nothing drawn), top row first."""
         raise NotImplementedError(f"{self.name} backend does not implement read_depth")
 
     def read_ids(self) -> np.ndarray:

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from engine.core.depth import REVERSED_Z, depth_projection
+
 POLYGON_MODES = ("auto", "fill", "line")
 #: A coarser level of detail is drawn when its geometric error covers at most this many pixels.
 LOD_PIXELS = 0.5
@@ -82,14 +84,14 @@ class Lines:
                      np.concatenate([p.colors for p in parts]))
 
 
-def lines_clip_matrix(frame: FrameData, anchor: np.ndarray) -> np.ndarray:
-    """float32 clip-from-(point - anchor): projection x view x translate(anchor), with the
-    camera position taken out in float64 first (see Lines.anchor)."""
+def lines_clip_matrix(frame: FrameData, anchor: np.ndarray, remap=REVERSED_Z) -> np.ndarray:
+    """float32 clip-from-(point - anchor): reversed-Z projection x view x translate(anchor),
+    with the camera position taken out in float64 first (see Lines.anchor)."""
     view = frame.view.copy()
     view[:3, 3] = 0.0
     shift = np.eye(4)
     shift[:3, 3] = np.asarray(anchor, np.float64) - np.asarray(frame.camera_position, np.float64)
-    return (frame.projection @ view @ shift).astype(np.float32)
+    return (depth_projection(frame.projection, remap) @ view @ shift).astype(np.float32)
 
 
 @dataclass(slots=True)
@@ -129,4 +131,10 @@ class FrameData:
 
     @property
     def clip_from_world(self) -> np.ndarray:
+        """OpenGL convention (z in [-w, w]): what culling and picking reason with."""
         return self.projection @ self.view
+
+    @property
+    def depth_clip_from_world(self) -> np.ndarray:
+        """What the backends draw with: reversed Z (engine.core.depth), z' in [0, w]."""
+        return depth_projection(self.projection) @ self.view

@@ -12,8 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from engine.backends.base import Backend
+from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
 from engine.backends.gl.overlay import LineSets
+from engine.core.depth import depth_projection
 from engine.core.frame import FrameData
 from engine.core.transforms import cofactor3
 
@@ -79,11 +81,14 @@ class GLBackend(Backend):
         self._own_context = context is None
         self.ctx = context or _create_context()
         ctx = self.ctx
-        self._color = ctx.texture((width, height), 4)
-        self._ids = ctx.texture((width, height), 1, dtype="u4")
-        self._depth = ctx.depth_texture((width, height))
-        self.fbo = ctx.framebuffer([self._color, self._ids], self._depth)
-        self.fbo_lines = ctx.framebuffer([self._color], self._depth)
+        with ctx:  # current for the raw GL calls of the depth set-up (a window's may not be)
+            self._color = ctx.texture((width, height), 4)
+            self._ids = ctx.texture((width, height), 1, dtype="u4")
+            self._depth = ctx.depth_texture((width, height))
+            self.depth_mode = gl_depth.convention(ctx)  # reversed Z where it can be had
+            self.depth_mode.prepare(self._depth, width, height)
+            self.fbo = ctx.framebuffer([self._color, self._ids], self._depth)
+            self.fbo_lines = ctx.framebuffer([self._color], self._depth)
         self._programs: dict = {}
         self.meshes: list = []
         self.textures: list = []
@@ -136,7 +141,11 @@ class GLBackend(Backend):
 
     def draw(self, frame: FrameData) -> None:
         with self.ctx:  # make this context current (a window may have its own), then restore
-            self._draw(frame)
+            self.depth_mode.begin()
+            try:
+                self._draw(frame)
+            finally:
+                self.depth_mode.end()
 
     def _draw(self, frame: FrameData) -> None:
         import moderngl
@@ -145,16 +154,17 @@ class GLBackend(Backend):
         eye = np.asarray(frame.camera_position, np.float64)
         view = frame.view.copy()
         view[:3, 3] = 0.0  # rotation only: positions are camera-relative
-        vp = (frame.projection @ view).astype(np.float32)
+        vp = (depth_projection(frame.projection, self.depth_mode.matrix) @ view).astype(np.float32)
         if self._overlays is None:
-            self._overlays = LineSets(ctx, self.width, self.height, self._program("lines"))
+            self._overlays = LineSets(ctx, self.width, self.height, self._program("lines"),
+                                      self.depth_mode)
         keyed = [lines for lines in frame.overlays if lines.key is not None]
         cached = self._overlays.draw_keyed(keyed, frame)
         self.fbo.use()
-        self.fbo.clear(*frame.clear_color, 1.0, depth=1.0)
+        self.fbo.clear(*frame.clear_color, 1.0, depth=self.depth_mode.clear)
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<="
+        ctx.depth_func = self.depth_mode.func
         if frame.cull_back:
             ctx.enable(moderngl.CULL_FACE)
         else:
@@ -213,7 +223,7 @@ class GLBackend(Backend):
         with self.ctx:
             data = self._depth.read()
         raw = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
-        return np.ascontiguousarray(raw[::-1])
+        return np.ascontiguousarray(self.depth_mode.to_reversed(raw[::-1]), dtype=np.float32)
 
     def read_ids(self) -> np.ndarray:
         with self.ctx:

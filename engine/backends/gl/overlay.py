@@ -4,7 +4,7 @@ A Lines with a ``key`` promises unchanged segments (FrameData docs).  Such sets 
 relative to their anchor (Lines.anchor, as the soft backend transforms them), and drawn into a private colour
 + depth target; while the view, projection, camera position and viewport stay the same, that
 target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
-depth passes the frame's depth test ("<=", as the lines themselves would, ties included, since
+depth passes the frame's depth test (as the lines themselves would, ties included, since
 they were rasterized with the same transform) -- the picture of drawing the segments again, for
 the price of a screen of texel fetches.  On llvmpipe the 514 000 static path segments of the
 solar system take ~130 ms to draw and the pass a few.
@@ -35,7 +35,7 @@ layout(location = 0) out vec4 out_color;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     float d = texelFetch(line_depth, p, 0).r;
-    if (d >= 1.0) discard;  // no segment here
+    if (%(empty)s) discard;  // no segment here
     gl_FragDepth = d;
     out_color = texelFetch(line_color, p, 0);
 }
@@ -43,10 +43,10 @@ void main() {
 
 
 class LineSets:
-    def __init__(self, ctx, width: int, height: int, program):
-        self.ctx, self.program = ctx, program
+    def __init__(self, ctx, width: int, height: int, program, depth):
+        self.ctx, self.program, self.depth = ctx, program, depth  # depth: gl.depth convention
         self._composite = ctx.program(vertex_shader=COMPOSITE_VERTEX,
-                                      fragment_shader=COMPOSITE_FRAGMENT)
+                                      fragment_shader=COMPOSITE_FRAGMENT % {"empty": depth.empty})
         self._composite["line_color"].value = 0
         self._composite["line_depth"].value = 1
         self._quad = ctx.vertex_array(self._composite, [])
@@ -68,7 +68,8 @@ class LineSets:
     def _render(self, vao, frame, anchor: np.ndarray) -> None:
         import moderngl
 
-        self.program["view_projection"].write(lines_clip_matrix(frame, anchor).T.tobytes())
+        matrix = lines_clip_matrix(frame, anchor, self.depth.matrix)
+        self.program["view_projection"].write(matrix.T.tobytes())
         vao.render(moderngl.LINES)
 
     def draw_keyed(self, keyed, frame) -> bool:
@@ -90,15 +91,16 @@ class LineSets:
             if self._target is None:
                 colour = self.ctx.texture((self.width, self.height), 4)
                 depth = self.ctx.depth_texture((self.width, self.height))
+                self.depth.prepare(depth, self.width, self.height)
                 depth.compare_func = ""  # read as values, not as a shadow comparison
                 self._target = (self.ctx.framebuffer([colour], depth), colour, depth)
             fbo = self._target[0]
             fbo.use()
             self.ctx.viewport = (0, 0, self.width, self.height)
-            fbo.clear(*clear, 1.0, depth=1.0)
+            fbo.clear(*clear, 1.0, depth=self.depth.clear)
             self.ctx.enable(moderngl.DEPTH_TEST)
             self.ctx.disable(moderngl.CULL_FACE)
-            self.ctx.depth_func = "<="
+            self.ctx.depth_func = self.depth.func
             for lines in keyed:
                 if lines.key not in self._uploaded:
                     self._uploaded[lines.key] = self._upload(lines)

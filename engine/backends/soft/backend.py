@@ -16,6 +16,7 @@ from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
+from engine.core.depth import CLEAR_DEPTH
 from engine.core.frame import FrameData, LightData, lines_clip_matrix
 from engine.core.transforms import cofactor3
 
@@ -50,7 +51,7 @@ class SoftBackend(Backend):
     def draw(self, frame: FrameData) -> None:
         w, h = self.width, self.height
         self._clear(frame)
-        pv = frame.clip_from_world
+        pv = frame.depth_clip_from_world
         wire = []  # wireframe segments (clip space) and their entity ids
         for number, batch in enumerate(frame.batches):
             self._batch_base = int(self._material_base[number])
@@ -99,7 +100,8 @@ class SoftBackend(Backend):
         n = self.width * self.height
         # an 8-bit UNORM colour buffer, as GL's default framebuffer: values clamp on write
         self.color = np.tile(_unorm(np.asarray(frame.clear_color, np.float64)), (n, 1))
-        self.depth = np.ones(n, dtype=np.float32)  # 24 mantissa bits, like a GL depth buffer
+        # float32 reversed Z, as the gl backend's DEPTH_COMPONENT32F (engine.core.depth)
+        self.depth = np.full(n, CLEAR_DEPTH, dtype=np.float32)
         self.ids = np.zeros(n, dtype=np.uint32)
         # visibility buffer: what is nearest in each pixel, shaded once at the end.  float32 at
         # this raster boundary; positions relative to the camera, so large worlds keep precision.
@@ -164,11 +166,12 @@ class SoftBackend(Backend):
             self.g_covered[p] = True
 
     def _depth_test(self, pix: np.ndarray, depth: np.ndarray) -> np.ndarray:
-        """Depth-test fragments (less-or-equal) into the depth buffer; returns the indices of
-        the one fragment per pixel that now owns it (of equal depths, the last, as GL_LEQUAL)."""
+        """Depth-test fragments (greater-or-equal: reversed Z) into the depth buffer; returns
+        the indices of the one fragment per pixel that now owns it (of equal depths, the last,
+        as GL_GEQUAL)."""
         depth = depth.astype(np.float32)
-        np.minimum.at(self.depth, pix, depth)
-        win = np.flatnonzero(depth <= self.depth[pix])
+        np.maximum.at(self.depth, pix, depth)
+        win = np.flatnonzero(depth >= self.depth[pix])
         self._owner[pix[win]] = win
         return win[self._owner[pix[win]] == win]
 
@@ -242,11 +245,12 @@ def _instance_chunks(n: int, triangles: int):
 
 
 def _viewport(clip: np.ndarray, width: int, height: int):
-    """NDC [-1, 1] -> screen [0, width] x [0, height] (y down), depth [0, 1]; plus 1/w."""
+    """NDC [-1, 1] -> screen [0, width] x [0, height] (y down), depth z/w in [0, 1] (reversed
+    Z: 1 near); plus 1/w."""
     inv_w = 1.0 / np.maximum(clip[..., 3], 1e-300)
     ndc = clip[..., :3] * inv_w[..., None]
     xy = np.stack([(ndc[..., 0] + 1) * 0.5 * width, (1 - ndc[..., 1]) * 0.5 * height], axis=-1)
-    return xy, (ndc[..., 2] + 1) * 0.5, inv_w
+    return xy, ndc[..., 2], inv_w
 
 
 def _to_screen(q: np.ndarray, width: int, height: int):

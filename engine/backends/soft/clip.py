@@ -1,6 +1,7 @@
 """Clipping in homogeneous clip space, before the perspective divide.
 
-Triangles are clipped against the near plane only (z >= -w): that is what makes geometry behind
+Clip space is the reversed-Z one (engine.core.depth): 0 <= z <= w inside, z = w the near plane.
+Triangles are clipped against the near plane only (z <= w): that is what makes geometry behind
 the camera, or a camera inside a skybox, come out right.  The other planes need no clipping: the
 rasterizer clamps to the screen and drops samples beyond the far plane.  Interpolating attributes
 linearly in clip space before the divide keeps them perspective-correct.
@@ -20,10 +21,10 @@ EPS_W = 1e-9
 
 
 def clip_near(clip: np.ndarray, attrs: np.ndarray):
-    """Triangles and varyings after clipping to z >= -w: (T', 3, 4), (T', 3, K), and the index of
+    """Triangles and varyings after clipping to z <= w: (T', 3, 4), (T', 3, K), and the index of
     the source triangle of each output triangle (T',).  A triangle with one corner outside
     becomes two, with two outside one, with three outside none."""
-    d = clip[:, :, 2] + clip[:, :, 3]  # signed distance to the near plane (>= 0 inside)
+    d = clip[:, :, 3] - clip[:, :, 2]  # signed distance to the near plane (>= 0 inside)
     out = d < 0
     n_out = out.sum(axis=1)
     whole = np.flatnonzero(n_out == 0)
@@ -60,9 +61,10 @@ def clip_segments(p0: np.ndarray, p1: np.ndarray):
     t0, t1 = np.zeros(len(p0)), np.ones(len(p0))
     for axis in range(3):
         for sign in (1.0, -1.0):
-            # inside: w + sign * coord >= 0
-            f0 = p0[:, 3] + sign * p0[:, axis]
-            df = d[:, 3] + sign * d[:, axis]
+            # inside: w + sign * coord >= 0 (x, y); z >= 0 and w - z >= 0 (reversed Z)
+            w0, wd = (p0[:, 3], d[:, 3]) if axis < 2 or sign < 0 else (0.0, 0.0)
+            f0 = w0 + sign * p0[:, axis]
+            df = wd + sign * d[:, axis]
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = -f0 / df
             entering = df > 0

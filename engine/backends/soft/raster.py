@@ -3,8 +3,8 @@
 Conventions (engine/backends/base.py): screen x to the right, y down, pixel (i, j) covers
 [i, i+1) x [j, j+1) and is sampled at its centre (i + 0.5, j + 0.5); a triangle owns a sample on
 its edge only for its top and left edges (the top-left fill rule), so triangles sharing an edge
-never both draw it.  Depth is NDC z mapped to [0, 1], interpolated linearly in screen space (it
-is affine there); attributes use perspective-correct barycentrics (weights lambda_i / w_i).
+never both draw it.  Depth is the reversed-Z z / w in [0, 1] (engine.core.depth), interpolated
+linearly in screen space (it is affine there); attributes use perspective-correct barycentrics (weights lambda_i / w_i).
 
     xy : (T, 3, 2) float64 screen positions · z : (T, 3) depth · inv_w : (T, 3) 1 / clip w
 """
