@@ -2,6 +2,7 @@
 
     generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N]
     generator PRIMITIVE --help
+    generator solarSystem [SUN ROCKY GAS TIME] DIR [--seed N] [--asteroids N]
     generator list
     generator bench [--quick]
 
@@ -35,6 +36,7 @@ FILE_BYTES_PER_TRIANGLE = 60
 TOP_HELP = """\
 usage: generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N]
        generator PRIMITIVE --help
+       generator {solar}
        generator list
        generator bench [--quick]
 
@@ -44,6 +46,8 @@ primitives:
 {usages}
 
 commands:
+  solarSystem   a whole solar-system scene folder (scene.xml, models, textures);
+                generator solarSystem --help for its arguments
   list          every primitive (plugins included) with its parameters
   bench         time and accuracy of every primitive per tessellation level
 
@@ -74,12 +78,15 @@ def primitive_help(prim: Primitive) -> str:
 
 
 def list_text(registry: Registry) -> str:
+    from generator.solar.command import NAME, SUMMARY, USAGE
+
     rows = []
     for prim in registry:
         origin = "" if prim.source == "built-in" else f"  [{prim.source}]"
         rows.append(f"{prim.name}\n    generator {prim.usage}\n    {prim.summary}{origin}")
         for p in prim.params:
             rows.append(f"      {p.name}: {p.help} ({p.constraint})")
+    rows.append(f"\nscenes:\n{NAME}\n    generator {USAGE}\n    {SUMMARY}")
     return "\n".join(rows)
 
 
@@ -149,7 +156,10 @@ def main(argv: list[str] | None = None) -> int:
             registry = default_registry()
             usages = "\n".join(f"  generator {p.usage}" for p in registry)
             out = sys.stdout if argv else sys.stderr  # bare `generator` is a usage error
-            print(TOP_HELP.format(usages=usages, digits=DEFAULT_DIGITS), end="", file=out)
+            from generator.solar.command import USAGE as solar
+
+            print(TOP_HELP.format(usages=usages, digits=DEFAULT_DIGITS, solar=solar), end="",
+                  file=out)
             return 0 if argv else 2
         if argv[0] == "--version":
             print(f"generator {__version__}")
@@ -161,6 +171,14 @@ def main(argv: list[str] | None = None) -> int:
             from generator.bench import main as bench_main
 
             return bench_main(argv[1:])
+        if argv[0] == "solarSystem":
+            from generator.solar.command import help_text, solar_command
+
+            if any(w in ("-h", "--help") for w in argv[1:]):
+                print(help_text())
+                return 0
+            print(solar_command(argv[1:]))
+            return 0
         registry = default_registry()
         name, words = argv[0], argv[1:]
         if any(w in ("-h", "--help") for w in words):
