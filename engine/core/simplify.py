@@ -46,7 +46,7 @@ def cluster_simplify(mesh: MeshData, cells: int) -> tuple[MeshData, float]:
     return MeshData(positions, tri, normals, texcoords), error
 
 
-def lod_chain(mesh: MeshData, cells=(16, 8, 4), min_ratio: float = 0.6):
+def lod_chain(mesh: MeshData, cells=(16, 8, 4, 2), min_ratio: float = 0.6):
     """Coarser versions of ``mesh``: [(MeshData, error), ...], finest first, each keeping fewer
     than ``min_ratio`` of the previous level's triangles (levels that save little are skipped)."""
     out, previous = [], mesh.triangle_count
