@@ -20,6 +20,10 @@ from engine.core.frame import FrameData
 from engine.core.transforms import cofactor3
 
 _CONTEXT_ERROR = None
+#: Attempts, in order: EGL with the Linux library names (skips ctypes' slow library search),
+#: EGL found by the search, then the platform's default.
+_ATTEMPTS = ({"backend": "egl", "libgl": "libGL.so.1", "libegl": "libEGL.so.1"},
+             {"backend": "egl"}, {})
 
 
 def _create_context():
@@ -28,7 +32,7 @@ def _create_context():
     import moderngl
 
     errors = []
-    for kwargs in ({"backend": "egl"}, {}):
+    for kwargs in _ATTEMPTS:
         try:
             return moderngl.create_standalone_context(require=330, **kwargs)
         except Exception as exc:  # noqa: BLE001 - any driver failure is reported, not raised

@@ -56,14 +56,15 @@ class LineSets:
         self._state = None          # what the target's pixels were drawn for
 
     def _upload(self, lines):
-        """A buffer and vertex array of anchored positions and colours, and the anchor."""
+        """Buffers of anchored positions and of colours, their vertex array, and the anchor."""
         anchor = lines.anchor()
-        data = np.empty((len(lines.points), 2, 3), np.float32)  # (position, colour) per point
-        np.subtract(lines.points, anchor, out=data[:, 0], casting="same_kind")
-        data.reshape(-1, 2, 2, 3)[:, :, 1] = lines.colors[:, None]
-        vbo = self.ctx.buffer(data.tobytes())
-        vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_position", "in_color")])
-        return vbo, vao, anchor
+        points = np.empty((len(lines.points), 3), np.float32)
+        np.subtract(lines.points, anchor, out=points, casting="same_kind")
+        colors = np.repeat(lines.colors.astype(np.float32), 2, axis=0)
+        vbo, cbo = self.ctx.buffer(points), self.ctx.buffer(colors)
+        vao = self.ctx.vertex_array(self.program, [(vbo, "3f", "in_position"),
+                                                   (cbo, "3f", "in_color")])
+        return (vbo, cbo), vao, anchor
 
     def _render(self, vao, frame, anchor: np.ndarray) -> None:
         import moderngl
@@ -85,9 +86,7 @@ class LineSets:
         if state != self._state:
             keys = set(state[0])
             for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
-                vbo, vao, _ = self._uploaded.pop(key)
-                vao.release()
-                vbo.release()
+                self._free(*self._uploaded.pop(key))
             if self._target is None:
                 colour = self.ctx.texture((self.width, self.height), 4)
                 depth = self.ctx.depth_texture((self.width, self.height))
@@ -122,17 +121,21 @@ class LineSets:
 
     def draw_unkeyed(self, lines, frame) -> None:
         """Segments that may change from frame to frame: uploaded, drawn, freed."""
-        vbo, vao, anchor = self._upload(lines)
+        buffers, vao, anchor = self._upload(lines)
         self._render(vao, frame, anchor)
+        self._free(buffers, vao, anchor)
+
+    @staticmethod
+    def _free(buffers, vao, anchor=None) -> None:
         vao.release()
-        vbo.release()
+        for buffer in buffers:
+            buffer.release()
 
     def release(self) -> None:
         self._quad.release()
         self._composite.release()
-        for vbo, vao, _ in self._uploaded.values():
-            vao.release()
-            vbo.release()
+        for uploaded in self._uploaded.values():
+            self._free(*uploaded)
         self._uploaded.clear()
         if self._target is not None:
             for obj in self._target:
