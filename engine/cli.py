@@ -5,6 +5,7 @@
     engine render SCENE.xml -o OUT.png [...]     draw a frame headless
     engine run SCENE.xml [--backend gl|soft]     the interactive window
     engine bench SCENE.xml [--backend B] [--frames N] [--size WxH] [--json]
+    engine bench --report DIR [--quick]          run time against error: DIR/report.md + plots
     engine backends                              the render backends and whether they run here
 
 Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
@@ -208,6 +209,17 @@ def cmd_run(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    if args.report is not None:
+        from engine.report import write_report
+
+        done = write_report(args.report, args.quick,
+                            progress=lambda line: print(line, file=sys.stderr, flush=True))
+        print("\n".join(done["files"]))
+        return 0
+    if args.scene is None or args.quick:
+        print("engine bench: " + ("--quick goes with --report DIR" if args.quick else
+                                  "give a SCENE.xml to time, or --report DIR"), file=sys.stderr)
+        return 2
     from engine.bench import bench, report
 
     start = time.perf_counter()
@@ -225,8 +237,9 @@ def cmd_backends(args) -> int:
     return 0
 
 
-def _scene_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scene", type=Path, metavar="SCENE.xml", help="the XML world file")
+def _scene_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    parser.add_argument("scene", type=Path, metavar="SCENE.xml", help="the XML world file",
+                        nargs="?" if optional else None)
     parser.add_argument("--assets", type=Path, action="append", default=[], metavar="DIR",
                         help="another folder to look for models and textures in (repeatable)")
     parser.add_argument("--strict", action="store_true", help="treat warnings as errors")
@@ -282,7 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="close the window after this long (demos, smoke tests)")
     run.set_defaults(run=cmd_run)
     bench = commands.add_parser("bench", help="frame-time statistics of a scene (table or --json)")
-    _scene_arguments(bench)
+    _scene_arguments(bench, optional=True)  # not with --report
     bench.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
     bench.add_argument("--frames", type=_count, default=100, metavar="N")
     bench.add_argument("--size", type=_size, default=None, metavar="WxH")
@@ -291,6 +304,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
                        help="turn the camera DEG degrees about its lookAt point every frame "
                             "(a moving view: nothing cached per view survives)")
+    bench.add_argument("--report", type=Path, default=None, metavar="DIR",
+                       help="instead of timing a scene, write DIR/report.md (run time against "
+                            "error of primitives, renderers and path previews) and its plots")
+    bench.add_argument("--quick", action="store_true",
+                       help="with --report: small ladders only (about 20 s)")
     bench.set_defaults(run=cmd_bench)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")

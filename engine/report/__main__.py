@@ -1,0 +1,7 @@
+"""``python -m engine.report DIR [--quick]``."""
+
+import sys
+
+from engine.report.document import main
+
+sys.exit(main())
