@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -342,6 +343,9 @@ def main(argv: list[str] | None = None) -> int:
     except EngineError as exc:
         print(f"engine: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `engine info x.xml | head`: the reader left; nothing to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":
