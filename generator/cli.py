@@ -20,9 +20,12 @@ from engine import __version__
 from engine.core.errors import BudgetError, EngineError, UsageError
 from engine.io.atomic import atomic_output
 from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
-from generator.params import parse_arguments
+from generator.params import keyword, parse_arguments
 from generator.registry import Primitive, Registry, default_registry
 
+#: Sizes (radii, lengths...) are 0 or 1/MAX_SIZE..MAX_SIZE in magnitude: beyond ~1e154 a size
+#: squared overflows to inf, below ~1e-154 it underflows to 0 (NaN normals).
+MAX_SIZE = 1e100
 #: Refuse tessellations whose estimated peak memory exceeds this, unless --force.
 MEMORY_BUDGET = 4 * 2**30
 #: Peak bytes per vertex / triangle while generating and writing (measured for sphere 500 500:
@@ -126,6 +129,11 @@ def generate(registry: Registry, name: str, words: list[str]) -> str:
         raise UsageError(f"{name}: missing arguments; usage: generator {prim.usage}")
     *args, output = words
     values = parse_arguments(name, prim.params, args)
+    for p in prim.params:  # products of two or three sizes must stay finite and non-zero
+        value = values[keyword(p)]
+        if p.kind == "float" and value and not 1 / MAX_SIZE <= abs(value) <= MAX_SIZE:
+            raise UsageError(f"{name}: {p.name} is out of the supported range {1 / MAX_SIZE:g} "
+                             f"to {MAX_SIZE:g} in magnitude, got {value:g}")
     if prim.check is not None:
         prim.check(**values)
     check_budget(prim, values, force)

@@ -31,16 +31,57 @@ def resolve(ref: AssetRef, search: list[Path]) -> Path:
     raise FormatError(f"file '{ref.path}' not found (tried: {shown})", ref.pos)
 
 
+#: Largest texture side kept.  Larger images are downscaled (keeping their aspect ratio, with an
+#: area filter) to this with a warning: 8192 is within every GL 4 driver's GL_MAX_TEXTURE_SIZE
+#: (at least 16384 there) and keeps one RGBA level at most 256 MiB (the soft backend's float32
+#: mip chain at most 1.3 GiB).
+MAX_TEXTURE_SIDE = 8192
+#: Images with more pixels than this are not decoded at all (a warning and the fallback texture):
+#: decoding one would need 4 bytes a pixel before it could be downscaled (512 MiB here).  JPEGs
+#: are decoded at 1/2, 1/4 or 1/8 scale when that still covers the downscaled size, so they
+#: stay under it from their header alone.
+MAX_TEXTURE_PIXELS = 2**27
+
+
 def read_texture(path: Path) -> np.ndarray:
-    """Decode an image to (h, w, 4) uint8 RGBA, bottom row first.  Raises FormatError."""
+    """Decode an image to (h, w, 4) uint8 RGBA, bottom row first, at most
+    :data:`MAX_TEXTURE_SIDE` on a side (downscaled with a warning).  Raises FormatError
+    (undecodable, or more than :data:`MAX_TEXTURE_PIXELS` to decode)."""
+    import warnings
+
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as img:
-            rgba = np.asarray(img.convert("RGBA"))
+        with warnings.catch_warnings():
+            # the sizes are checked here; Pillow's bomb warning would be a multi-line duplicate
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as img:
+                rgba = np.asarray(_decode_within_limits(img, path))
+    except Image.DecompressionBombError:
+        raise FormatError(f"image is too large to decode (more than {MAX_TEXTURE_PIXELS:,} "
+                          "pixels)", None) from None
     except (OSError, UnidentifiedImageError, ValueError) as exc:
         raise FormatError(f"cannot decode image: {exc}", None) from None
     return np.ascontiguousarray(rgba[::-1])
+
+
+def _decode_within_limits(img, path: Path):
+    """img as an RGBA PIL image of at most MAX_TEXTURE_SIDE a side."""
+    from PIL import Image
+
+    width, height = img.size
+    if max(width, height) <= MAX_TEXTURE_SIDE:
+        return img.convert("RGBA")
+    scale = MAX_TEXTURE_SIDE / max(width, height)
+    size = (max(1, round(width * scale)), max(1, round(height * scale)))
+    img.draft(None, size)             # JPEG: decode at a reduced scale that still covers size
+    decoded = img.size[0] * img.size[1]
+    if decoded > MAX_TEXTURE_PIXELS:
+        raise FormatError(f"image is {width}x{height}, too large to decode (more than "
+                          f"{MAX_TEXTURE_PIXELS:,} pixels)", None)
+    log.warning("texture %s is %dx%d, larger than the %d pixels a side supported; downscaled "
+                "to %dx%d", path, width, height, MAX_TEXTURE_SIDE, *size)
+    return img.convert("RGBA").resize(size, Image.Resampling.BOX)
 
 
 class AssetCache:

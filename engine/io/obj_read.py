@@ -35,6 +35,8 @@ from engine.core.normals import normalize, vertex_normals
 
 log = logging.getLogger("engine.io")
 
+#: Largest face index magnitude held (beyond it no file can define that many vertices).
+_MAX_INDEX = 2**62
 _IGNORED = frozenset({"o", "g", "s", "usemtl", "mtllib"})
 # keyword -> (accepted component counts, components kept, what to say when wrong)
 _FLOAT_STATEMENTS = {
@@ -213,6 +215,9 @@ def _mixed_refs(tokens: list[list[str]], faces: _Block, name: str) -> np.ndarray
             except ValueError:
                 raise FormatError(f"bad face vertex '{tok[:40]}' (indices must be integers)",
                                   SourcePos(name, line)) from None
+            if not all(-_MAX_INDEX <= r <= _MAX_INDEX for r in ref):  # not even an int64
+                raise FormatError(f"bad face vertex '{tok[:40]}' (index out of range)",
+                                  SourcePos(name, line))
             out.append(ref)
     return np.array(out, dtype=np.int64).reshape(-1, 3)
 

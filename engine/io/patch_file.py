@@ -75,11 +75,15 @@ def parse_patch(text: str, name: str = "<string>") -> PatchSet:
         line, content = lines[cursor.position]
         raise FormatError(f"unexpected content after the last control point: '{content[:40]}'",
                           SourcePos(name, line))
-    idx = np.array(index_rows, dtype=np.int64).reshape(-1, 16)
-    bad = (idx < 0) | (idx >= n_points)
+    try:
+        idx = np.array(index_rows, dtype=np.int64).reshape(-1, 16)
+        bad = (idx < 0) | (idx >= n_points)
+    except OverflowError:                   # an index beyond int64: out of range too
+        idx, bad = index_rows, np.array([[not 0 <= i < n_points for i in row]
+                                         for row in index_rows])
     if bad.any():
         p, k = np.argwhere(bad)[0]
-        raise FormatError(f"patch {p} refers to control point {idx[p, k]} but only {n_points} "
+        raise FormatError(f"patch {p} refers to control point {idx[p][k]} but only {n_points} "
                           f"exist (0..{n_points - 1})", SourcePos(name, lines[1 + p][0]))
     return PatchSet(points[idx].reshape(-1, 4, 4, 3))
 

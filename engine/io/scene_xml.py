@@ -49,7 +49,8 @@ from engine.io.scene_desc import (
 from engine.io.xml_fields import FieldReader, XmlDoc, plain_points, quote
 from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
 
-#: Groups nested deeper than this (includes count) are refused: it bounds the recursion.
+#: Groups nested deeper than this (includes count), and files including each other deeper than
+#: this, are refused: it bounds the recursion.
 MAX_GROUP_DEPTH = 100
 #: Include directives processed for one scene at most (a diamond of includes grows fast).
 MAX_INCLUDES = 1000
@@ -174,6 +175,8 @@ class _Reader(FieldReader):
         self._includes += 1
         if self._includes > MAX_INCLUDES:
             raise FormatError(f"more than {MAX_INCLUDES} includes in one scene", where)
+        if len(self._stack) > MAX_GROUP_DEPTH:   # <xmls> chains nest files but not groups
+            raise FormatError(f"includes are nested more than {MAX_GROUP_DEPTH} deep", where)
         path = os.path.join(doc.base, written)
         real = os.path.realpath(path)
         if any(real == seen for seen, _ in self._stack):
@@ -181,6 +184,8 @@ class _Reader(FieldReader):
             raise FormatError("include cycle: " + " -> ".join(chain), where)
         data = self._cache.get(real)
         if data is None:
+            if os.path.exists(path) and not os.path.isfile(path):  # /dev/zero, a FIFO, a folder
+                raise FormatError(f"included file '{path}' is not a regular file", where)
             data = read_xml_bytes(path, where, "included file")
             self._remember(path, real, data)
         sub = XmlDoc(path, data, parse_xml(data, path))

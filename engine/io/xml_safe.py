@@ -71,13 +71,28 @@ def read_xml_bytes(path: str | os.PathLike, pos: SourcePos | None = None,
             raise FormatError(f"{what} '{name}' is too large ({size / _MIB:.0f} MiB; the limit is "
                               f"{MAX_XML_BYTES // _MIB} MiB)", where)
         with open(name, "rb") as handle:
-            data = handle.read(MAX_XML_BYTES + 1)
+            data = _read_at_most(handle, size, MAX_XML_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read {what} '{name}': {exc.strerror}", where) from None
     if len(data) > MAX_XML_BYTES:
         raise FormatError(f"{what} '{name}' is too large (the limit is "
                           f"{MAX_XML_BYTES // _MIB} MiB)", where)
     return data
+
+
+def _read_at_most(handle, expected: int, limit: int) -> bytes:
+    """At most ``limit`` bytes of ``handle``: the ``expected`` size (the file's st_size) and one
+    more in one read, then 1 MiB at a time (a pipe, a growing file).  ``read(limit)`` would make
+    a ``limit``-byte buffer for every file, however small."""
+    parts, total, want = [], 0, min(expected, limit - 1) + 1
+    while total < limit:
+        chunk = handle.read(min(want, limit - total))
+        if not chunk:
+            break
+        parts.append(chunk)
+        total += len(chunk)
+        want = _MIB
+    return b"".join(parts)
 
 
 def to_bytes(source: str | bytes | bytearray | memoryview) -> bytes:

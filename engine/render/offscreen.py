@@ -5,33 +5,73 @@
 
 The backend instance is kept on the scene per name and size, so meshes and textures are uploaded
 once however many frames are rendered; a new size (a resized window) replaces the old instance.
+
+An image size (and an animation's frame count) whose estimated memory exceeds
+:data:`MEMORY_BUDGET` is refused with a :class:`BudgetError` giving the estimate, before anything
+is allocated: :data:`BYTES_PER_PIXEL` per backend (the soft backend's buffers, visibility buffer
+and shading temporaries, measured at 127 bytes a pixel on a fully covered, lit and textured
+frame; the gl backend's read-backs), plus 4 bytes a pixel for each frame an animated GIF/WebP
+keeps until it is written.
 """
 
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 
+from engine.core.errors import BackendError, BudgetError, EngineError, UsageError
 from engine.core.frame import RenderOptions
 from engine.core.memory import release_freed_memory
 from engine.ecs.frame import build_frame
 from engine.io.atomic import atomic_output
 
 
+#: Refuse renders whose estimated peak memory exceeds this (the generator's budget too).
+MEMORY_BUDGET = 4 * 2**30
+#: Peak bytes per pixel of one frame, per backend (another backend: the soft backend's figure).
+BYTES_PER_PIXEL = {"soft": 160, "gl": 16}
+#: Bytes per pixel of each frame an animated GIF/WebP holds until it is written (RGB + palette).
+ANIMATION_BYTES_PER_PIXEL = 4
+
+
+def check_budget(backend: str, width: int, height: int, frames_held: int = 0) -> None:
+    """Refuse up front an image (and ``frames_held`` frames kept for an animation) that would
+    need more than MEMORY_BUDGET.  Raises BudgetError with the estimate."""
+    per_pixel = BYTES_PER_PIXEL.get(backend, BYTES_PER_PIXEL["soft"])
+    memory = width * height * (per_pixel + frames_held * ANIMATION_BYTES_PER_PIXEL)
+    if memory > MEMORY_BUDGET:
+        held = f" and {frames_held} frames held for the animation" if frames_held else ""
+        fewer = " or fewer --frames (or a frames_%04d.png pattern)" if frames_held else ""
+        raise BudgetError(f"a {width}x{height} image{held} would need about "
+                          f"{memory / 2**30:,.1f} GiB of memory with the {backend} backend "
+                          f"(budget {MEMORY_BUDGET / 2**30:g} GiB); use a smaller --size{fewer}")
+
+
 def backend_for(scene, name: str, width: int, height: int, context=None):
     """The scene's backend instance for (name, size), created and given the resources once.
-    ``context``: an existing moderngl context for the gl backend (the window's)."""
+    ``context``: an existing moderngl context for the gl backend (the window's).
+    Raises BudgetError, before allocating anything, when the size is over the memory budget,
+    and BackendError (one line) when the backend cannot start, e.g. a size over the GPU's."""
     from engine.backends import choose
 
     cache = scene.__dict__.setdefault("_backends", {})
     key = (name, width, height)
     if key not in cache:
+        cls, _ = choose(name)
+        check_budget(cls.name, width, height)
         for old in [k for k in cache if k[0] == name]:  # one instance per backend name
             cache.pop(old).close()
-        cls, _ = choose(name)
-        backend = cls(width, height, context=context) if context is not None else cls(width, height)
-        backend.upload(scene.meshes.meshes, scene.textures.images)
+        try:
+            backend = cls(width, height, context=context) if context is not None \
+                else cls(width, height)
+            backend.upload(scene.meshes.meshes, scene.textures.images)
+        except EngineError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - a driver's refusal (size, memory), in one line
+            raise BackendError(f"the {cls.name} backend failed to start at {width}x{height}: "
+                               f"{type(exc).__name__}: {exc}") from exc
         release_freed_memory()  # the upload's temporaries (mipmap building) are not needed again
         cache[key] = backend
     return cache[key]
@@ -63,12 +103,34 @@ def to_image(rgb: np.ndarray):
     return Image.fromarray(np.ascontiguousarray(rgb), "RGB")
 
 
+def image_format(path: str | os.PathLike) -> str:
+    """Pillow's format name for the suffix of ``path`` (PNG without one).  Raises UsageError
+    for a suffix Pillow cannot write."""
+    from PIL import Image
+
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    fmt = Image.registered_extensions().get(suffix) if suffix else "PNG"
+    if fmt not in Image.SAVE:
+        raise UsageError(f"cannot write images as '{suffix}' ({os.fspath(path)}); use .png, "
+                         ".jpg, .bmp, .tif, .webp or .gif")
+    return fmt
+
+
 def save_image(rgb: np.ndarray, path: str | os.PathLike) -> None:
-    """Write a PNG (or any format Pillow knows by the suffix) atomically."""
-    fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").upper() or "PNG"
-    fmt = {"JPG": "JPEG"}.get(fmt, fmt)
+    """Write a PNG (or any format Pillow writes, by the suffix) atomically.  Raises UsageError
+    (an unknown suffix, an unwritable path, an image the format cannot hold)."""
+    fmt = image_format(path)
     with atomic_output(path) as out:
-        to_image(rgb).save(out, format=fmt)
+        try:
+            to_image(rgb).save(out, format=fmt)
+        except (ValueError, KeyError) as exc:      # OSError: atomic_output says why
+            raise UsageError(f"cannot write {os.fspath(path)} as {fmt}: {exc}") from None
+
+
+#: Longest frame an animated GIF stores (16-bit hundredths of a second).
+MAX_FRAME_MS = 655_350
+#: A frame file name: one %d conversion (%04d, %3d...), any other percent sign written %%.
+_FRAME_PATTERN = re.compile(r"^(?:[^%]|%%)*%0?[1-9]?[0-9]?d(?:[^%]|%%)*$")
 
 
 def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
@@ -78,24 +140,39 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
     atomically; an animation appears only once all its frames are done.  ``progress(i, n)`` is
     called after each frame.  Returns the number of frames written."""
     path = os.fspath(output)
-    pattern = "%" in os.path.basename(path)
+    name = os.path.basename(path)
+    pattern = "%" in name
+    if pattern and not _FRAME_PATTERN.match(name):
+        raise UsageError(f"a frame pattern holds one frame number like %04d (and %% for a "
+                         f"percent sign), got '{name}'")
+    if frames < 1 or not fps > 0:
+        raise UsageError(f"an animation needs frames >= 1 and fps > 0, got {frames} and {fps:g}")
+    fmt = os.path.splitext(path)[1].lstrip(".").upper()
+    if not pattern and fmt not in ("GIF", "WEBP"):
+        raise UsageError(f"an animation is written as .gif, .webp or a pattern like "
+                         f"frames_%04d.png, not '{path}'")
+    duration = 1000 / fps
+    if not pattern and not duration <= MAX_FRAME_MS:
+        raise UsageError(f"a GIF/WebP frame lasts at most {MAX_FRAME_MS / 1000:g} s: fps must be "
+                         f"at least {1000 / MAX_FRAME_MS:g}, got {fps:g}")
+    folder = os.path.dirname(path)
+    if pattern:
+        image_format(name % 0)
+    from engine.backends import choose
+
+    width, height = size or scene.window
+    check_budget(choose(backend)[0].name, width, height, 0 if pattern else frames)
     images = []
     for i in range(frames):
         rgb = render(scene, start + i / fps, size, options, backend)
         if pattern:
-            save_image(rgb, path % i)
+            save_image(rgb, os.path.join(folder, name % i))
         else:
             images.append(to_image(rgb))
         if progress is not None:
             progress(i + 1, frames)
     if not pattern:
-        fmt = os.path.splitext(path)[1].lstrip(".").upper()
-        if fmt not in ("GIF", "WEBP"):
-            from engine.core.errors import UsageError
-
-            raise UsageError(f"an animation is written as .gif, .webp or a pattern like "
-                             f"frames_%04d.png, not '{path}'")
         with atomic_output(path) as out:
             images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
-                           duration=int(round(1000 / fps)), loop=0)
+                           duration=round(duration), loop=0)
     return frames
