@@ -85,3 +85,19 @@ def test_gl_matches_soft_on_the_original_projects_scenes(shared):
         mae, over = metrics.mae(soft, gl), float((diff > 32).mean())
         print(f"{xml.stem}: gl vs soft MAE {mae:.3f}, {100 * over:.2f} % over 32")
         assert mae <= 1.0 and over <= 0.005, xml.stem
+
+
+def test_a_size_over_the_gpus_limit_is_one_line_and_exit_2(tmp_path, capsys):
+    from engine.cli import main
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "p.3d", default_registry().get("plane")(length=2, divisions=1))
+    (tmp_path / "s.xml").write_text("<world><window width='8' height='8'/><camera><position x='0' y='3' z='3'/><lookAt x='0' "
+                                    "y='0' z='0'/></camera><group><models><model file='p.3d'/>"
+                                    "</models></group></world>")
+    code = main(["render", str(tmp_path / "s.xml"), "-o", str(tmp_path / "o.png"),
+                 "--size", "40000x100", "--backend", "gl"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "largest framebuffer side" in err[0], err
+    assert not (tmp_path / "o.png").exists()

@@ -60,3 +60,7 @@ class PluginError(EngineError):
 
 class BudgetError(EngineError):
     """A request would need more memory than allowed; the message carries the estimate."""
+
+
+class BackendError(EngineError):
+    """A render backend could not start or take the scene's resources (e.g. no GL context)."""

@@ -16,6 +16,7 @@ from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
 from engine.backends.gl.overlay import LineSets
 from engine.core.depth import depth_projection
+from engine.core.errors import BackendError
 from engine.core.frame import FrameData
 from engine.core.transforms import cofactor3
 
@@ -85,6 +86,13 @@ class GLBackend(Backend):
         self._own_context = context is None
         self.ctx = context or _create_context()
         ctx = self.ctx
+        largest = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+        if largest and max(width, height) > largest:
+            if self._own_context:
+                ctx.release()
+            raise BackendError(f"{width}x{height} is larger than this OpenGL's largest "
+                               f"framebuffer side ({largest}); use a smaller --size or the "
+                               "soft backend")
         with ctx:  # current for the raw GL calls of the depth set-up (a window's may not be)
             self._color = ctx.texture((width, height), 4)
             self._ids = ctx.texture((width, height), 1, dtype="u4")
