@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 from engine import __version__
+from engine.core.console import configure_logging
 from engine.core.errors import EngineError
 
 
@@ -317,16 +318,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _configure_logging() -> None:
-    root = logging.getLogger()
-    if not any(getattr(h, "_engine_cli", False) for h in root.handlers):
-        handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter("warning: %(message)s"))
-        handler._engine_cli = True
-        root.addHandler(handler)
-    root.setLevel(logging.WARNING)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -337,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
     if command is None:
         parser.print_help(sys.stderr)
         return 2
-    _configure_logging()
+    configure_logging()
     try:
         return command(args)
     except EngineError as exc:

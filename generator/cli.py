@@ -13,10 +13,10 @@ one line on stderr and exit code 2; nothing is written unless the whole model is
 
 from __future__ import annotations
 
-import logging
 import sys
 
 from engine import __version__
+from engine.core.console import configure_logging
 from engine.core.errors import BudgetError, EngineError, UsageError
 from engine.io.atomic import atomic_output
 from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
@@ -146,19 +146,10 @@ def generate(registry: Registry, name: str, words: list[str]) -> str:
             f"({_format_bytes(written)})")
 
 
-def _configure_logging() -> None:
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("warning: %(message)s"))
-    root = logging.getLogger()
-    if not root.handlers:
-        root.addHandler(handler)
-        root.setLevel(logging.WARNING)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 success, 2 user error)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    _configure_logging()
+    configure_logging()
     try:
         if not argv or argv[0] in ("-h", "--help", "help"):
             registry = default_registry()

@@ -115,3 +115,17 @@ def test_engine_bench_json(scene_file, capsys):
     assert 0 < result["frame_ms_median"] <= result["frame_ms_p95"] * 1.0001
     code, out, _ = run(capsys, "bench", scene_file, "--backend", "soft", "--frames", "2")
     assert code == 0 and "time to first frame" in out
+
+
+def test_warnings_follow_the_current_stderr_across_calls(tmp_path, capsys):
+    """Each in-process main() call prints its warnings where stderr is now (capsys swaps it
+    per test; a handler keeping the first stream would write to a closed one)."""
+    from engine.cli import main
+
+    scene = tmp_path / "s.xml"
+    scene.write_text("<world><camera><position x='0' y='0' z='5'/><lookAt x='0' y='0' z='0'/>"
+                     "</camera></world>")
+    for _ in range(2):
+        assert main(["validate", str(scene)]) == 0
+        err = capsys.readouterr().err
+        assert err.count("warning:") == 1 and "no <window>" in err, err
