@@ -721,3 +721,21 @@ def test_the_unmutated_small_scene_is_clean():
     s = parse_scene(SMALL, "m.xml", strict=True)
     assert s.window == (64, 48) and len(s.groups[0].steps) == 3
     assert s.groups[0].children[0].steps[0].clockwise is True
+
+
+def test_nesting_past_libxml2s_limit_is_said_in_the_users_terms(tmp_path):
+    from engine.cli import main
+
+    path = tmp_path / "deep.xml"
+    path.write_text("<world>" + "<group>" * 300 + "</group>" * 300 + "</world>")
+    assert main(["validate", str(path)]) == 2
+
+
+def test_nesting_message_names_the_limit_not_a_parser_option(tmp_path):
+    from engine.core.errors import FormatError
+    from engine.io.xml_safe import parse_xml
+
+    with pytest.raises(FormatError) as exc:
+        parse_xml(b"<world>" + b"<group>" * 300 + b"</group>" * 300 + b"</world>", "deep.xml")
+    assert "nested more than 256 deep" in str(exc.value)
+    assert "XML_PARSE_HUGE" not in str(exc.value)

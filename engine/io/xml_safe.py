@@ -119,6 +119,8 @@ def parse_xml(data: bytes, name: str) -> etree._Element:
         _refuse_doctype(data, name, whole=True)
         line, column = exc.position if exc.position else (0, 0)
         message = _LXML_SUFFIX.sub("", exc.msg or "not well-formed").strip()
+        if "Excessive depth" in message:  # libxml2's own limit; its advice is not the user's
+            message = "elements are nested more than 256 deep"
         raise FormatError(f"malformed XML: {message}",
                           SourcePos(name, line or 0, column or 0)) from None
     info = root.getroottree().docinfo
