@@ -169,8 +169,10 @@ def cmd_render(args) -> int:
 
         render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
                          options, args.backend, progress if sys.stderr.isatty() else None)
+        from engine.backends import choose
+
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
-              f"{args.time:g} s ({args.backend} backend)")
+              f"{args.time:g} s ({choose(args.backend)[0].name} backend)")
         return 0
     used = render_frame(scene, args.time, args.size, options, backend=args.backend)
     image = used.read_color()
