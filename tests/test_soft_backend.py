@@ -184,7 +184,8 @@ def test_zero_and_negative_scale_give_finite_pixels(scale):
 
 
 def test_non_finite_triangles_are_skipped_with_one_warning(caplog):
-    huge = np.diag([1e308, 1e308, 1.0, 1.0])  # overflows to inf in the vertex stage
+    huge = np.diag([1e308, 1e308, 1.0, 1.0])  # overflows to inf in the vertex stage:
+    huge[:2, 3] = 1e308                       # positions (normal matrices are unit-sized)
     b = SoftBackend(8, 8)
     b.upload([quad()], [])
     for _ in range(2):

@@ -11,17 +11,33 @@ import math
 import numpy as np
 
 
+#: An up vector within this (relative) of the view direction counts as parallel to it.
+PARALLEL = 1e-12
+
+
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
-    """View matrix.  Degenerate input is defined, not NaN: ``target == eye`` looks down -Z, and an
-    ``up`` parallel to the view direction is replaced by the world axis least parallel to it."""
+    """View matrix.  Degenerate input is defined, not NaN:
+
+    * ``target == eye`` looks down -Z (OpenGL's default view);
+    * ``up`` parallel to the view direction (a camera straight above or below its target)
+      gives the limit of the view as the eye moves a vanishing step towards +Z (towards +X when
+      the view is within 25 degrees of the Z axis): the picture of its neighbours, e.g. a camera
+      straight above its target with up +Y has -Z at the top, as with the eye at z = 0.001;
+    * a zero ``up`` (the XML refuses it) counts as +Y.
+    """
     eye = np.asarray(eye, dtype=np.float64)
     forward = np.asarray(target, dtype=np.float64) - eye
     length = np.linalg.norm(forward)
     f = forward / length if length > 1e-300 else np.array([0.0, 0.0, -1.0])
     u = np.asarray(up, dtype=np.float64)
+    if not np.any(u):
+        u = np.array([0.0, 1.0, 0.0])
     side = np.cross(f, u)
-    if np.linalg.norm(side) <= 1e-12 * max(np.linalg.norm(u), 1e-300):
-        u = np.eye(3)[int(np.argmin(np.abs(f)))]
+    if np.linalg.norm(side) <= PARALLEL * np.linalg.norm(u):
+        # Moving the eye by e d turns f by about -e d, so side ~ -e d x u and the screen's up
+        # (side x f) tends to sign(u . f) times the part of d across f.
+        d = np.array([1.0, 0.0, 0.0]) if abs(f[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
+        u = d if u @ f >= 0 else -d
         side = np.cross(f, u)
     s = side / np.linalg.norm(side)
     u = np.cross(s, f)

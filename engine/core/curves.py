@@ -7,8 +7,8 @@ P[seg] and P[seg+1] (indices mod N), so t = 0 is P[0] (SEED_FEATURES.md section 
     pos(lt)   = [lt^3, lt^2, lt, 1] @ CATMULL_ROM @ [P[seg-1], P[seg], P[seg+1], P[seg+2]]
     deriv(lt) = [3 lt^2, 2 lt, 1, 0] @ CATMULL_ROM @ (same)
 
-Time is reduced modulo each period in float64 before anything else, so t = 1e7 s animates as
-finely as t = 10 s.
+Time is reduced modulo each period in float64 before anything else, exactly for long times
+(:func:`phases`), so t = 1e7 s animates as finely as t = 10 s.
 
 Aligned frames ("align"): the model's +X follows the tangent.  The original kept the previous
 frame's up vector, so the same t gave different frames at different frame rates.  Here the up
@@ -37,14 +37,38 @@ CATMULL_ROM = np.array([
 FRAME_SAMPLES_PER_SEGMENT = 8
 
 
-def phases(t: float, periods: np.ndarray) -> np.ndarray:
-    """(t mod period) / period in [0, 1), float64.
+#: Veltkamp's splitting constant 2**27 + 1: splits a float64 into two halves of 26 bits.
+_SPLIT = 134217729.0
+#: Above this many turns, ``x - floor(x)`` of a rounded ``x = t / period`` loses more than 1e-10
+#: of a turn, and phases switch to the exact remainder.
+_EXACT_TURNS = 2.0**20
 
-    As ``x - floor(x)`` of ``x = t / period`` (np.mod is ~5x slower): at t = 1e7 s and a 10 s
-    period the phase still resolves 1e-10 of a turn."""
-    x = float(t) / periods
-    p = x - np.floor(x)
-    return np.where(p >= 1.0, 0.0, p)
+
+def phases(t: float, periods: np.ndarray) -> np.ndarray:
+    """(t mod period) / period in [0, 1), float64, within 1e-10 of a turn.
+
+    Up to 2**20 turns, ``x - floor(x)`` of ``x = t / period`` (np.mod is ~5x slower).  Rounding x
+    costs ``x * 1e-16`` of a turn, though: at t = 1e7 s, 2e-7 turn for a 3 ms period; 1e-5 at
+    t = 1e9.  With more turns the remainder ``t - n period`` is taken exactly instead: ``n period``
+    as an unevaluated sum hi + lo (Dekker's product by Veltkamp splitting); t - hi is exact, hi
+    being within a factor 2 of t.  The phase is then good to a rounding of itself (1e-16), up
+    to 2**53 turns (t = 9e14 s for a 0.1 s period)."""
+    t = float(t)
+    p = np.asarray(periods, dtype=np.float64)
+    if not len(p) or abs(t) / _EXACT_TURNS < p.min():
+        x = t / p
+        ph = x - np.floor(x)
+        return np.where(ph >= 1.0, 0.0, ph)
+    with np.errstate(over="ignore", invalid="ignore"):  # beyond ~1e290 turns: phase 0
+        n = np.floor(t / p)
+        hi = n * p
+        a, b = _SPLIT * n, _SPLIT * p
+        n_hi, p_hi = a - (a - n), b - (b - p)
+        n_lo, p_lo = n - n_hi, p - p_hi
+        lo = ((n_hi * p_hi - hi) + n_hi * p_lo + n_lo * p_hi) + n_lo * p_lo  # n p - hi, exactly
+        ph = ((t - hi) - lo) / p  # n may be off by one where x rounded across a whole turn
+        ph -= np.floor(ph)        # (by more beyond 2**53 turns)
+        return np.where(ph < 1.0, ph, 0.0)  # also where not finite
 
 
 class CurveSet:

@@ -10,12 +10,17 @@ import numpy as np
 
 from engine.core.tolerances import EPS_NORMAL2
 
+#: A face whose edges e1, e2 from one corner have |e1 x e2| below this times |e1| |e2| (the sine
+#: of the corner's angle) is degenerate: float64 rounding alone makes cross products that small.
+SLIVER_SINE = 1e-14
 
-def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale: float = 1.0):
+
+def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale=1.0):
     """Unit vectors and a validity mask.
 
     Rows whose squared length is below ``EPS_NORMAL2 * scale**2`` cannot be normalised; they get
     ``fallback`` (a unit vector, or an (N, 3) array of them) and ``valid`` is False there.
+    ``scale`` is a number or one per row (N,).
 
     Returns:
         unit : (N, 3) float64, every row of length 1
@@ -24,7 +29,7 @@ def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale: float = 1.0)
     v = np.asarray(vectors, dtype=np.float64)
     with np.errstate(over="ignore", invalid="ignore"):
         length2 = np.einsum("ij,ij->i", v, v)
-        valid = np.isfinite(length2) & (length2 > EPS_NORMAL2 * np.float64(scale) ** 2)
+        valid = np.isfinite(length2) & (length2 > EPS_NORMAL2 * np.asarray(scale, np.float64) ** 2)
     if valid.all():  # the common case, in three numpy calls (this runs every frame)
         return v / np.sqrt(length2)[:, None], valid
     unit = np.empty_like(v)
@@ -47,25 +52,39 @@ def vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     """Smooth normals: the sum of adjacent face normals weighted by triangle area.
 
     The weight comes for free from the cross product of two edges (its length is twice the area),
-    which stays accurate for slivers where Heron's formula loses all precision.  Degenerate
-    triangles add nothing; a vertex with no usable face (isolated, or only degenerate faces)
-    gets +Y.  Never returns NaN.
+    which stays accurate for slivers where Heron's formula loses all precision.  Every test is
+    relative to the triangle or vertex itself, never to the mesh's size, so a sliver or a small
+    detail of a large mesh keeps its normal:
+
+    * a face is degenerate (adds nothing) when |e1 x e2| <= SLIVER_SINE |e1| |e2|: there the cross
+      product is float64 rounding noise (its error is about 1e-16 |e1| |e2|);
+    * a vertex keeps the direction of its sum when that sum is not lost to cancellation: longer
+      than 1e-12 of the summed lengths (EPS_NORMAL2), e.g. not for the shared corners of a
+      two-sided sheet.  Otherwise, or with no usable face (isolated, unused, only degenerate
+      faces), it gets +Y.
+
+    Never returns NaN.
 
     Returns:
         normals : (N, 3) float64, unit length
     """
     p = np.asarray(positions, dtype=np.float64)
     f = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
-    face = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
-    face[~np.isfinite(face).all(axis=1)] = 0.0
-    # Scatter-add each face normal to its three corners (bincount is ~10x faster than add.at).
+    with np.errstate(over="ignore", invalid="ignore"):  # coordinates near 1e308: inf, dropped
+        e1, e2 = p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]
+        face = cross(e1, e2)
+        size2 = np.einsum("ij,ij->i", face, face)
+        noise2 = SLIVER_SINE**2 * np.einsum("ij,ij->i", e1, e1) * np.einsum("ij,ij->i", e2, e2)
+        usable = np.isfinite(size2) & np.isfinite(noise2) & (size2 > noise2)
+    face[~usable] = 0.0
+    size = np.sqrt(np.where(usable, size2, 0.0))
+    # Scatter-add each face normal to its three corners (bincount is ~10x faster than add.at),
+    # and the lengths added, which measure how much the sum may have cancelled.
     corners = f.ravel()
     acc = np.stack(
         [np.bincount(corners, np.repeat(face[:, k], 3), minlength=len(p)) for k in range(3)],
         axis=1,
     )
-    scale = np.float64(np.ptp(p, axis=0).max()) if len(p) else np.float64(1.0)
-    with np.errstate(over="ignore"):  # coordinates near 1e308: the threshold becomes inf
-        area_scale = np.maximum(scale, 1e-300) ** 2
-    unit, _ = normalize(acc, scale=area_scale)
+    total = np.bincount(corners, np.repeat(size, 3), minlength=len(p))
+    unit, _ = normalize(acc, scale=total)
     return unit

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.core.normals import normalize
+from engine.core.normals import cross, normalize
 from engine.core.steps import Rotate, Scale, Translate
 
 
@@ -63,11 +63,37 @@ def static_step_matrix(step) -> np.ndarray:
 
 
 def cofactor3(m: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) cofactor matrices of (n, 3, 3) ``m``: they transform normals like
-    inverse(transpose(m)) * det(m), but stay finite for singular m (a zero scale gives zero
-    normals, which the shading's normalisation handles), and flip with a negative determinant."""
+    """(n, 3, 3) normal matrices of (n, 3, 3) ``m``: the cofactor matrices, which transform normals
+    like inverse(transpose(m)) * det(m) but stay finite for singular m (a zero scale gives zero
+    normals, which the shading's normalisation handles) and flip with a negative determinant.
+
+    Normals only need their direction (the backends normalise them per pixel), so each result
+    is scaled to unit size (Frobenius norm), and m first where its products could over- or
+    underflow: the plain cofactor grows as scale**2, so a model scaled by 1e-6 or 1e20 had
+    normals that float32 cannot hold (1e-12: under the shading's zero-length threshold; 1e40:
+    inf) and went unlit."""
+    m = np.asarray(m, dtype=np.float64)
+    size = _magnitude(m)
+    if not ((size > 1e-100) & (size < 1e100)).all():  # the products could over- or underflow
+        m = m / size
+    c = np.empty_like(m)
     c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
-    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
+    c[:, :, 0], c[:, :, 1], c[:, :, 2] = cross(c1, c2), cross(c2, c0), cross(c0, c1)
+    c /= _magnitude(c)
+    return c
+
+
+def _magnitude(m: np.ndarray) -> np.ndarray:
+    """(n, 1, 1) Frobenius norm of each (3, 3) matrix (its largest |entry| where squaring would
+    overflow or underflow), 1 where the matrix is zero or not finite."""
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        size = np.einsum("nij,nij->n", m, m)
+    ok = np.isfinite(size) & (size > 1e-280)
+    np.sqrt(size, out=size, where=ok)
+    if not ok.all():
+        big = np.abs(m[~ok].reshape(-1, 9)).max(axis=1, initial=0.0)
+        size[~ok] = np.where((big > 0) & np.isfinite(big), big, 1.0)
+    return size[:, None, None]
 
 
 def max_axis_scale(matrices: np.ndarray) -> np.ndarray:

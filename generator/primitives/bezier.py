@@ -121,8 +121,13 @@ def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
     t = np.arange(n + 1) / n
     b0, b1 = bernstein(t, 0), bernstein(t, 1)
     pos = _derivative(control, b0, b0)
-    pu = _derivative(control, b1, b0)
-    pv = _derivative(control, b0, b1)
+    # Derivatives do not depend on where the patch is, but their rounding does: taken from
+    # control points relative to the patch's first one, a collapsed edge's P_v is zero to within
+    # the patch's size, not to within its distance from the origin (at 1e5 the lid's normals
+    # were 100 degrees off).
+    local = control - control[:, :1, :1]
+    pu = _derivative(local, b1, b0)
+    pv = _derivative(local, b0, b1)
 
     per_patch = (n + 1) ** 2
     size = np.ptp(control.reshape(len(control), -1, 3), axis=1).max(axis=1)  # patch extents
@@ -134,7 +139,7 @@ def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
     if bad.size:
         patch, rest = np.divmod(bad, per_patch)
         i, j = np.divmod(rest, n + 1)
-        limit, found = _limit_normals(control[patch], t[i], t[j], sample_size[bad])
+        limit, found = _limit_normals(local[patch], t[i], t[j], sample_size[bad])
         normals[bad[found]] = limit[found]
         have[bad[found]] = True
     for k in np.unique(np.flatnonzero(~have) // per_patch):  # collapsed to a point or a line
