@@ -90,7 +90,8 @@ class _CurveOverlay:
         """The segments from each of ``samples`` to the next sample of its (closed) path."""
         pts = np.empty((2 * len(samples), 3))
         pts[0::2], pts[1::2] = world[samples], world[self.next[samples]]
-        return Lines(pts, np.tile(CURVE_COLOR, (len(samples), 1)), key)
+        # one colour for all: a read-only broadcast view, not a (K, 3) copy
+        return Lines(pts, np.broadcast_to(np.asarray(CURVE_COLOR), (len(samples), 3)), key)
 
     def _transform(self, arrays, curves: np.ndarray) -> np.ndarray:
         """World positions of the samples of ``curves`` (indices), in sample order."""

@@ -127,8 +127,10 @@ class GLBackend(Backend):
                                 mesh.triangle_count))
         self.textures = []
         for image in textures:  # RGBA, bottom row first: GL's own row order
-            tex = ctx.texture((image.shape[1], image.shape[0]), 3,
-                              np.ascontiguousarray(image[..., :3]).tobytes())
+            # uploaded as RGBA8 (llvmpipe builds its mipmaps faster than RGB8's); the shaders
+            # read .rgb only, like the soft backend's GL_RGB
+            tex = ctx.texture((image.shape[1], image.shape[0]), image.shape[2],
+                              np.ascontiguousarray(image, dtype=np.uint8))
             tex.build_mipmaps()
             tex.repeat_x = tex.repeat_y = True
             import moderngl
