@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from engine.backends.soft import SoftBackend
-from engine.backends.soft.raster import rasterize
+from engine.backends.soft.raster import screen_area2, rasterize
 from engine.backends.soft.shading import shade
 from engine.core.camera import look_at, perspective
 from engine.core.frame import Batch, FrameData, LightData, Lines
@@ -62,6 +64,26 @@ def test_fan_of_triangles_has_no_gaps_or_double_coverage():
     tris = np.array([[centre, ring[(i + 1) % 12], ring[i]] for i in range(12)])
     pix = np.concatenate([f.pix for f in rasterize(tris, np.zeros((12, 3)), np.ones((12, 3)), 16, 16)])
     assert np.array_equal(np.bincount(pix, minlength=256), np.ones(256, int))
+
+
+@pytest.mark.parametrize("shift", [0.0, 1e-9, 0.25, 1 / 3, 0.5])
+def test_fan_whose_edges_run_through_pixel_centres_is_watertight(shift):
+    """Eight triangles around a pixel corner with 45-degree and axis-aligned edges: every shared
+    edge passes exactly (or within rounding) through pixel centres, and the top-left rule must
+    give each of those pixels to exactly one triangle -- which needs both triangles to evaluate
+    the shared edge from the same numbers (raster.edge_canonical)."""
+    c = np.array([8.0, 8.0]) + shift
+    ring = c + np.array([[8, 0], [8, 8], [0, 8], [-8, 8], [-8, 0], [-8, -8], [0, -8], [8, -8.0]])
+    # counter-clockwise on screen as seen by the viewer (y down): centre, next, this
+    tris = np.array([[c, ring[(i + 1) % 8], ring[i]] for i in range(8)])[:, [0, 2, 1]]
+    tris = tris if (screen_area2(tris) < 0).all() else tris[:, [0, 2, 1]]
+    frags = list(rasterize(tris, np.zeros((8, 3)), np.ones((8, 3)), 16, 16))
+    pix = np.concatenate([f.pix for f in frags])
+    counts = np.bincount(pix, minlength=256).reshape(16, 16)
+    inside = np.zeros((16, 16), bool)  # pixel centres inside the 16x16 square around c
+    ys, xs = np.mgrid[0:16, 0:16] + 0.5
+    inside = (xs >= c[0] - 8) & (xs < c[0] + 8) & (ys >= c[1] - 8) & (ys < c[1] + 8)
+    assert (counts[inside] == 1).all() and (counts[~inside] == 0).all()
 
 
 def test_filled_quad_depth_test_and_emissive_colour():
@@ -218,3 +240,34 @@ def test_no_lights_and_no_textures_mean_no_lighting_or_texture_work(monkeypatch)
     lit = draw([quad()], [batch(0, material(diffuse=(1, 1, 1)))],
                lights=lights((0, (0, 0, 0), (0, 0, 1), 0)))
     assert calls["normalize"] > 0 and tuple(lit.read_color()[4, 4]) == (255, 255, 255)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.integers(2, 6), st.integers(0, 2**32 - 1), st.sampled_from([0.5, 0.25, 0.0]))
+def test_jittered_meshes_cover_every_pixel_exactly_once(n, seed, snap):
+    """A square split into a jittered n x n grid of triangles (interior vertices snapped to
+    multiples of ``snap``, so edges often pass through pixel centres exactly): each pixel centre
+    inside the square is covered by exactly one triangle, none outside."""
+    rng = np.random.default_rng(seed)
+    lo, hi = 1.25, 14.75
+    g = np.linspace(lo, hi, n + 1)
+    pts = np.stack(np.meshgrid(g, g, indexing="xy"), axis=-1)
+    step = (hi - lo) / n
+    jitter = rng.uniform(-0.3 * step, 0.3 * step, pts.shape)
+    if snap:
+        jitter = np.round(jitter / snap) * snap
+    pts[1:-1, 1:-1] += jitter[1:-1, 1:-1]
+    tris = []
+    for j in range(n):
+        for i in range(n):
+            a, b, c, d = pts[j, i], pts[j, i + 1], pts[j + 1, i + 1], pts[j + 1, i]
+            tris += [[a, c, b], [a, d, c]] if rng.random() < 0.5 else [[a, d, b], [b, d, c]]
+    tris = np.array(tris)
+    flip = screen_area2(tris) > 0
+    tris[flip] = tris[flip][:, [0, 2, 1]]
+    k = len(tris)
+    pix = np.concatenate([f.pix for f in rasterize(tris, np.zeros((k, 3)), np.ones((k, 3)), 16, 16)])
+    counts = np.bincount(pix, minlength=256).reshape(16, 16)
+    ys, xs = np.mgrid[0:16, 0:16] + 0.5
+    inside = (xs > lo) & (xs < hi) & (ys > lo) & (ys < hi)
+    assert (counts[inside] == 1).all() and (counts[~inside] == 0).all()

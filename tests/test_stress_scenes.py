@@ -263,14 +263,10 @@ def test_camera_controllers_on_degenerate_cameras_stay_finite(models, make, kind
     checked(s)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "soft rasterizer: the edge functions of a shared edge are not evaluated consistently, so "
-    "pixel centres within rounding of the edge fall in neither triangle (holes) or in both "
-    "(engine/backends/soft/raster.py)"))
 def test_sphere_seen_exactly_from_above_has_no_holes(models):
     """Straight above the pole, the fan of pole triangles meets at a pixel corner and its 45
     degree edges pass (within rounding) through pixel centres: with the top-left rule each such
-    pixel belongs to exactly one triangle.  The soft backend leaves holes there (gl does not)."""
+    pixel belongs to exactly one triangle (the soft backend used to leave holes there)."""
     s = scene(models, group("<scale x='0.8' y='0.8' z='0.8'/>"),
               camera=_camera((0, 5, 0), (0, 0, 0)))
     _, ids = checked(s)

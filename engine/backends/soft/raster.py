@@ -3,8 +3,10 @@
 Conventions (engine/backends/base.py): screen x to the right, y down, pixel (i, j) covers
 [i, i+1) x [j, j+1) and is sampled at its centre (i + 0.5, j + 0.5); a triangle owns a sample on
 its edge only for its top and left edges (the top-left fill rule), so triangles sharing an edge
-never both draw it.  Depth is the reversed-Z z / w in [0, 1] (engine.core.depth), interpolated
-linearly in screen space (it is affine there); attributes use perspective-correct barycentrics (weights lambda_i / w_i).
+never both draw it -- and, because coverage is decided on edge functions that both triangles
+evaluate from the same numbers (``edge_canonical``), never both miss it either (watertight).
+Depth is the reversed-Z z / w in [0, 1] (engine.core.depth), interpolated linearly in screen
+space (it is affine there); attributes use perspective-correct barycentrics (lambda_i / w_i).
 
     xy : (T, 3, 2) float64 screen positions · z : (T, 3) depth · inv_w : (T, 3) 1 / clip w
 """
@@ -55,6 +57,29 @@ def edge_setup(xy: np.ndarray, area2: np.ndarray):
     return coeff, top_left
 
 
+def edge_canonical(xy: np.ndarray) -> np.ndarray:
+    """(T, 3, 5) per edge i (v1->v2, v2->v0, v0->v1): ux, uy, dx, dy, sign, where u is the
+    edge's lower end point in (y, x) order, (dx, dy) = v - u, and sign makes
+    E_i(p) = sign * (dx (p.y - u.y) - dy (p.x - u.x)) >= 0 inside.
+
+    Coverage is decided on E_i, not on the normalised coefficients (which divide by each
+    triangle's area and expand around its own vertex): a shared edge is then evaluated from
+    the same numbers in the same order by both triangles, E exactly negated, so with the
+    top-left rule every pixel centre on or near it belongs to exactly one (watertight)."""
+    out = np.empty((len(xy), 3, 5))
+    for i, (j, k) in enumerate([(1, 2), (2, 0), (0, 1)]):
+        pa, pb = xy[:, j], xy[:, k]
+        a_first = (pa[:, 1] < pb[:, 1]) | ((pa[:, 1] == pb[:, 1]) & (pa[:, 0] <= pb[:, 0]))
+        u = np.where(a_first[:, None], pa, pb)
+        v = np.where(a_first[:, None], pb, pa)
+        out[:, i, 0:2] = u
+        out[:, i, 2:4] = v - u
+        # inside: edge(pa, pb, p) / area2 >= 0 with area2 < 0, i.e. edge(pa, pb, p) <= 0, and
+        # edge(pa, pb, p) = +-edge(u, v, p); E = -edge(pa, pb, p)
+        out[:, i, 4] = np.where(a_first, -1.0, 1.0)
+    return out
+
+
 def rasterize(xy, z, inv_w, width: int, height: int):
     """Yield Fragments for triangles already clipped to w > 0 and ordered front-facing.
 
@@ -70,11 +95,12 @@ def rasterize(xy, z, inv_w, width: int, height: int):
     lo = np.clip(np.ceil(xy.min(axis=1) - 0.5), 0, [width, height]).astype(np.int64)
     hi = np.clip(np.floor(xy.max(axis=1) - 0.5), -1, [width - 1, height - 1]).astype(np.int64)
     rows = np.maximum(hi[:, 1] - lo[:, 1] + 1, 0) * (hi[:, 0] >= lo[:, 0])
-    coeff, top_left = edge_setup(xy, area2)
+    _, top_left = edge_setup(xy, area2)
+    edges = edge_canonical(xy)
     # one entry per (triangle, row): the row's candidate columns [x0, x1]
     r_tri = np.repeat(np.arange(len(xy)), rows)
     r_y = lo[r_tri, 1] + np.arange(int(rows.sum())) - np.repeat(np.cumsum(rows) - rows, rows)
-    x0, x1 = _row_spans(coeff[r_tri], r_y + 0.5, lo[r_tri, 0], hi[r_tri, 0])
+    x0, x1 = _row_spans(edges[r_tri], r_y + 0.5, lo[r_tri, 0], hi[r_tri, 0])
     count = np.maximum(x1 - x0 + 1, 0)
     bounds = np.cumsum(count)
     start = 0
@@ -82,37 +108,44 @@ def rasterize(xy, z, inv_w, width: int, height: int):
         base = bounds[start - 1] if start else 0
         stop = max(int(np.searchsorted(bounds, base + MAX_CANDIDATES, side="right")), start + 1)
         sel = slice(start, stop)
-        yield _pass(r_tri[sel], r_y[sel], x0[sel], count[sel], keep, coeff, top_left, z, inv_w,
-                    width)
+        yield _pass(r_tri[sel], r_y[sel], x0[sel], count[sel], keep, edges, -area2, top_left, z,
+                    inv_w, width)
         start = stop
 
 
-def _row_spans(c: np.ndarray, y: np.ndarray, left: np.ndarray, right: np.ndarray):
-    """Columns [x0, x1] (R,) whose centres may satisfy every lambda_i >= 0 on row centre y, from
-    c (R, 3, 3) = A, B, C per edge; one pixel of margin each side, clamped to [left, right]."""
-    a = c[:, :, 0]
-    rest = c[:, :, 1] * y[:, None] + c[:, :, 2]  # lambda_i = a x + rest
+def _row_spans(e: np.ndarray, y: np.ndarray, left: np.ndarray, right: np.ndarray):
+    """Columns [x0, x1] (R,) whose centres may be inside on row centre y, from the canonical
+    edges e (R, 3, 5) (edge_canonical): where each edge crosses the row, taken from its own end
+    points (so no area division or expansion around another vertex can throw it off), with one
+    pixel of margin each side, clamped to [left, right].  The exact test decides the rest."""
+    ux, uy, dx, dy, sign = (e[:, :, k] for k in range(5))
+    t = y[:, None] - uy
     with np.errstate(divide="ignore", invalid="ignore"):
-        root = -rest / a
-    lower = np.where(a > 0, root, -np.inf).max(axis=1)
-    upper = np.where(a < 0, root, np.inf).min(axis=1)
-    empty = ((a == 0) & (rest < 0)).any(axis=1)
+        cross = ux + dx * t / dy                     # the edge's x on this row
+    slope = -sign * dy                               # dE/dx: > 0, inside is x >= cross
+    lower = np.where(slope > 0, cross, -np.inf).max(axis=1)
+    upper = np.where(slope < 0, cross, np.inf).min(axis=1)
+    # a horizontal edge (dy == 0) does not depend on x: the row is out when E < 0
+    empty = ((dy == 0) & (sign * dx * t < 0)).any(axis=1)
     x0 = np.maximum(np.ceil(np.nan_to_num(lower, nan=np.inf, neginf=-1e18) - 0.5) - 1, left)
     x1 = np.minimum(np.floor(np.nan_to_num(upper, nan=-np.inf, posinf=1e18) - 0.5) + 1, right)
     x1 = np.where(empty, x0 - 1, x1)
     return x0.astype(np.int64), x1.astype(np.int64)
 
 
-def _pass(tri_r, y_r, x0_r, count_r, keep, coeff, top_left, z, inv_w, width) -> Fragments:
-    tri = np.repeat(tri_r, count_r)
-    px = np.repeat(x0_r, count_r) + (np.arange(int(count_r.sum()))
-                                     - np.repeat(np.cumsum(count_r) - count_r, count_r))
-    py = np.repeat(y_r, count_r)
-    sx, sy = px + 0.5, py + 0.5
-    c = coeff[tri]  # (F, 3, 3)
-    lam = c[:, :, 0] * sx[:, None] + c[:, :, 1] * sy[:, None] + c[:, :, 2]
-    inside = ((lam > 0) | ((lam == 0) & top_left[tri])).all(axis=1)
-    tri, lam, px, py = tri[inside], lam[inside], px[inside], py[inside]
+def _pass(tri_r, y_r, x0_r, count_r, keep, edges, area, top_left, z, inv_w,
+          width) -> Fragments:
+    row = np.repeat(np.arange(len(tri_r)), count_r)
+    tri = tri_r[row]
+    px = x0_r[row] + (np.arange(len(row)) - np.repeat(np.cumsum(count_r) - count_r, count_r))
+    py = y_r[row]
+    e = edges[tri_r]  # (R, 3, 5) per row: the watertight edge functions (edge_canonical)
+    ry = e[:, :, 4] * e[:, :, 2] * ((y_r + 0.5)[:, None] - e[:, :, 1])  # sign dx (y - uy)
+    sdy, ux = e[:, :, 4] * e[:, :, 3], e[:, :, 0]
+    ef = ry[row] - sdy[row] * ((px + 0.5)[:, None] - ux[row])
+    inside = ((ef > 0) | ((ef == 0) & top_left[tri])).all(axis=1)
+    tri, px, py = tri[inside], px[inside], py[inside]
+    lam = ef[inside] / area[tri][:, None]  # barycentrics: E_i / (2 x area)
     depth = (lam * z[tri]).sum(axis=1)
     pw = lam * inv_w[tri]
     q = pw.sum(axis=1)
