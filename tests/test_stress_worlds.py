@@ -165,7 +165,7 @@ def test_frame_data_is_camera_relative_and_translation_invariant(folder):
     for lh, lf in zip(fh.overlays, ff.overlays):  # each line set as the backends transform it
         clips = []
         for frame, lines in ((fh, lh), (ff, lf)):
-            anchor = lines.anchor()
+            anchor, _ = lines.anchor(frame.camera_position)
             p = (lines.points - anchor).astype(np.float32)
             clip = np.c_[p, np.ones(len(p), np.float32)] @ lines_clip_matrix(frame, anchor).T
             clips.append(clip[:, :2] / clip[:, 3:])
@@ -265,15 +265,12 @@ def test_long_time_renders_the_small_time_image(folder):
                               render(s, t, backend="soft", options=NO_AXES))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "overlay lines are made relative to the centre of their bounding box (Lines.anchor) before "
-    "float32: a path 1e5 across keeps only ~1e-2 units of precision however close the camera "
-    "is (engine/core/frame.py and both backends)"))
 @pytest.mark.parametrize("radius", [1e5, 1e6])
 def test_a_large_path_seen_up_close_is_drawn_where_it_is(radius):
     """A circular Catmull-Rom orbit of radius 1e5 / 1e6 seen from 5 units away: the float32
     clip coordinates the backends compute for its segments are within 0.25 pixel of the exact
-    ones (a planet drawn camera-relative sits on its drawn orbit).  Today: 1.3 / 18 pixels."""
+    ones (a planet drawn camera-relative sits on its drawn orbit; anchored at the orbit's
+    centre it was 1.3 / 18 pixels off)."""
     from engine.core.camera import look_at, perspective
     from engine.core.frame import FrameData, LightData, Lines
 
@@ -284,7 +281,8 @@ def test_a_large_path_seen_up_close_is_drawn_where_it_is(radius):
     frame = FrameData(w, h, look_at(eye, target), perspective(60, w / h, 0.1, 1e9), eye,
                       LightData(), [], (), filled=False, lit=False)
     lines = Lines(np.concatenate([pts[:2000], pts[-1:], pts[:1]]), np.ones((1001, 3)))
-    anchor = lines.anchor()
+    anchor, own = lines.anchor(eye)
+    assert not own  # far too close for the set's own centre
     p32 = (lines.points - anchor).astype(np.float32)
     c32 = np.c_[p32, np.ones(len(p32), np.float32)] @ lines_clip_matrix(frame, anchor).T
     c64 = np.c_[lines.points, np.ones(len(p32))] @ frame.clip_from_world.T

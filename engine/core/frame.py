@@ -23,6 +23,9 @@ from engine.core.depth import REVERSED_Z, depth_projection
 POLYGON_MODES = ("auto", "fill", "line")
 #: A coarser level of detail is drawn when its geometric error covers at most this many pixels.
 LOD_PIXELS = 0.5
+#: Lines.anchor: a line set spanning more than this many times its distance from the camera is
+#: transformed relative to the camera rather than to its own centre.
+ANCHOR_SPAN = 1000.0
 
 
 @dataclass(slots=True)
@@ -65,15 +68,28 @@ class Lines:
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (2K, 3)
     colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (K, 3)
     key: object = None
+    #: a fixed anchor (see ``anchor``): the axes' is the origin, which keeps their points exact
+    pivot: tuple | None = None
 
-    def anchor(self) -> np.ndarray:
-        """The centre of the segments' bounding box.  Both backends transform points relative
-        to it in float32 with :func:`lines_clip_matrix` (the anchor's offset from the camera is
-        taken in float64), so long or far lines keep their precision and the two land on the
-        same pixels."""
+    def anchor(self, eye) -> tuple[np.ndarray, bool]:
+        """The point both backends transform this set relative to in float32 (with
+        :func:`lines_clip_matrix`, which takes the anchor's offset from the camera in float64),
+        and whether it is the set's own: the centre of its bounding box while the set spans at
+        most ANCHOR_SPAN times its distance from the camera (float32 then costs under 0.1 px
+        on a 1000-pixel view, and a keyed set may stay uploaded); nearer than that, the camera
+        position itself, exact however large the set (a 1e5-wide orbit seen from 5 units).
+        A set with a ``pivot`` always uses it."""
+        if self.pivot is not None:
+            return np.asarray(self.pivot, np.float64), True
         if not len(self.points):
-            return np.zeros(3)
-        return 0.5 * (self.points.min(axis=0) + self.points.max(axis=0))
+            return np.zeros(3), True
+        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
+        centre = 0.5 * (lo + hi)
+        eye = np.asarray(eye, np.float64)
+        distance = np.linalg.norm(np.maximum(np.abs(eye - centre) - 0.5 * (hi - lo), 0.0))
+        if np.max(hi - lo) <= ANCHOR_SPAN * distance:
+            return centre, True
+        return eye.copy(), False
 
     @staticmethod
     def concatenate(parts: list[Lines]) -> Lines:

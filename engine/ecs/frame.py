@@ -31,7 +31,7 @@ def axes_lines() -> Lines:
     pts = np.zeros((6, 3))
     for k in range(3):
         pts[2 * k, k], pts[2 * k + 1, k] = -AXIS_LENGTH, AXIS_LENGTH
-    return Lines(pts, np.eye(3), key="axes")
+    return Lines(pts, np.eye(3), key="axes", pivot=(0.0, 0.0, 0.0))  # exact about the origin
 
 
 class _CurveOverlay:

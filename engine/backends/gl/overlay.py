@@ -1,7 +1,8 @@
 """Overlay lines for the GL backend: keyed line sets stay uploaded, and their pixels stay drawn.
 
 A Lines with a ``key`` promises unchanged segments (FrameData docs).  Such sets are uploaded once,
-relative to their anchor (Lines.anchor, as the soft backend transforms them), and drawn into a private colour
+relative to their anchor (Lines.anchor, as the soft backend transforms them; a set the camera
+is too close to for that is uploaded camera-relative for each redraw instead), and drawn into a private colour
 + depth target; while the view, projection, camera position and viewport stay the same, that
 target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
 depth passes the frame's depth test (as the lines themselves would, ties included, since
@@ -55,9 +56,8 @@ class LineSets:
         self._target = None         # (framebuffer, colour, depth), made on first use
         self._state = None          # what the target's pixels were drawn for
 
-    def _upload(self, lines):
-        """Buffers of anchored positions and of colours, their vertex array, and the anchor."""
-        anchor = lines.anchor()
+    def _upload(self, lines, anchor):
+        """Buffers of positions relative to ``anchor`` and of colours, their vertex array."""
         points = np.empty((len(lines.points), 3), np.float32)
         np.subtract(lines.points, anchor, out=points, casting="same_kind")
         colors = np.repeat(lines.colors.astype(np.float32), 2, axis=0)
@@ -101,8 +101,12 @@ class LineSets:
             self.ctx.disable(moderngl.CULL_FACE)
             self.ctx.depth_func = self.depth.func
             for lines in keyed:
+                anchor, own = lines.anchor(frame.camera_position)
+                if not own:  # the camera is close: camera-relative, for this redraw only
+                    self.draw_unkeyed(lines, frame)
+                    continue
                 if lines.key not in self._uploaded:
-                    self._uploaded[lines.key] = self._upload(lines)
+                    self._uploaded[lines.key] = self._upload(lines, anchor)
                 _, vao, anchor = self._uploaded[lines.key]
                 self._render(vao, frame, anchor)
             self._state = state
@@ -121,7 +125,7 @@ class LineSets:
 
     def draw_unkeyed(self, lines, frame) -> None:
         """Segments that may change from frame to frame: uploaded, drawn, freed."""
-        buffers, vao, anchor = self._upload(lines)
+        buffers, vao, anchor = self._upload(lines, lines.anchor(frame.camera_position)[0])
         self._render(vao, frame, anchor)
         self._free(buffers, vao, anchor)
 

@@ -89,7 +89,7 @@ class SoftBackend(Backend):
             for edges, ids in wire:
                 self._lines(edges[:, 0], edges[:, 1], np.tile(WIRE_COLOR, (len(ids), 1)), ids)
         for lines in frame.overlays:  # the GPU's vertex stage: float32, anchored (Lines.anchor)
-            anchor = lines.anchor()
+            anchor, _ = lines.anchor(frame.camera_position)
             m32 = lines_clip_matrix(frame, anchor)
             p32 = (lines.points - anchor).astype(np.float32)
             ph = (np.concatenate([p32, np.ones((len(p32), 1), np.float32)], axis=1)
