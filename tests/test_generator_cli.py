@@ -135,3 +135,19 @@ def test_console_script_no_traceback_and_kill_leaves_no_partial_file(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert target.read_text() == "previous content\n"
+
+
+def test_patch_budget_sees_past_leading_comments_and_special_files_are_refused(tmp_path, capsys):
+    """The memory estimate reads the patch count past blank and comment lines (it used to read
+    only the first line, estimate 0 and run out of memory), and /dev/zero is not read at all."""
+    from generator.cli import main
+
+    lines = ["# a comment", "", "1", ",".join(str(i) for i in range(16)), "16"]
+    lines += [f"{i}, 0, {i % 4}" for i in range(16)]
+    (tmp_path / "c.patch").write_text("\n".join(lines) + "\n")
+    code = main(["patch", str(tmp_path / "c.patch"), "50000", str(tmp_path / "t.3d")])
+    err = capsys.readouterr().err
+    assert code == 2 and "would need about" in err and not (tmp_path / "t.3d").exists()
+    if os.path.exists("/dev/zero"):
+        code = main(["patch", "/dev/zero", "4", str(tmp_path / "o.3d")])
+        assert code == 2 and "is not a regular file" in capsys.readouterr().err

@@ -26,6 +26,8 @@ from engine.core.errors import FormatError, SourcePos
 #: Refuse absurd counts before allocating anything (the teapot has 32 patches, 290 points).
 MAX_PATCHES = 1_000_000
 MAX_POINTS = 16 * MAX_PATCHES
+#: Largest patch file read (a million patches and their points fit in well under this).
+MAX_PATCH_BYTES = 256 * 2**20
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,10 +49,15 @@ def read_patch(path: str | os.PathLike) -> PatchSet:
     name = os.fspath(path)
     try:
         with open(name, "rb") as handle:
-            text = handle.read().decode("utf-8", "replace")
+            if not os.path.isfile(name):  # /dev/zero, a fifo, a folder: not read at all
+                raise FormatError("is not a regular file", SourcePos(name))
+            data = handle.read(MAX_PATCH_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read patch file: {exc.strerror}", SourcePos(name)) from None
-    return parse_patch(text, name)
+    if len(data) > MAX_PATCH_BYTES:
+        raise FormatError(f"patch file is larger than {MAX_PATCH_BYTES // 2**20} MiB",
+                          SourcePos(name))
+    return parse_patch(data.decode("utf-8", "replace"), name)
 
 
 def parse_patch(text: str, name: str = "<string>") -> PatchSet:

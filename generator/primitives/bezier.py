@@ -23,6 +23,8 @@ the mean normal of its regular samples, or +Y if it has none.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from engine.core.errors import FormatError, SourcePos
@@ -58,10 +60,16 @@ def _derivative(control: np.ndarray, bu: np.ndarray, bv: np.ndarray) -> np.ndarr
 
 
 def _estimate(patch_file: str, tessellation: int):
-    """Vertex and triangle counts from the patch count on the file's first line (no parsing)."""
+    """Vertex and triangle counts from the patch count (the file's first line that is not
+    blank or a comment, looked for in its first 64 KiB only: no parsing)."""
     try:
+        if not os.path.isfile(patch_file):
+            return 0, 0  # the real read says what is wrong
         with open(patch_file, "rb") as handle:
-            patches = int(handle.readline().strip() or 0)
+            head = handle.read(1 << 16)
+        first = next((line.strip() for line in head.split(b"\n")
+                      if line.strip() and not line.lstrip().startswith(b"#")), b"0")
+        patches = int(first)
     except (OSError, ValueError):
         return 0, 0  # the real read reports the problem with file:line
     return patches * (tessellation + 1) ** 2, patches * 2 * tessellation**2
