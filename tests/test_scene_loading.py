@@ -150,3 +150,36 @@ def test_engine_help_lists_the_commands(capsys):
     out = capsys.readouterr().out
     assert "info" in out and "validate" in out and "render" in out and "backends" in out
     assert run(capsys)[0] == 2
+
+
+def test_strict_makes_build_time_warnings_errors_too(tmp_path, capsys):
+    """--strict promises warnings as errors: a missing texture (found while building, not
+    while reading the XML) is one too, with its position."""
+    from engine.cli import main
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "s.3d", default_registry().get("sphere")(radius=1, slices=8, stacks=4))
+    scene = tmp_path / "t.xml"
+    scene.write_text("<world><window width='8' height='8'/><camera><position x='0' y='0' z='5'/>"
+                     "<lookAt x='0' y='0' z='0'/></camera><group><models><model file='s.3d'>"
+                     "<texture file='nope.png'/></model></models></group></world>")
+    assert main(["validate", str(scene)]) == 0
+    assert "nope.png" in capsys.readouterr().err
+    assert main(["validate", "--strict", str(scene)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "t.xml:1:" in err[0] and "nope.png" in err[0] and "--strict" in err[0]
+
+
+def test_lights_come_in_file_order(tmp_path):
+    from engine.ecs import load_scene
+
+    kinds = ["spot", "point", "directional", "point", "spot"]
+    lights = "".join(f"<light type='{k}' posX='{i}' dirX='1'/>" for i, k in enumerate(kinds))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='8' height='8'/><camera><position x='0' y='0' z='5'/><lookAt "
+        f"x='0' y='0' z='0'/></camera><lights>{lights}</lights></world>")
+    scene = load_scene(tmp_path / "s.xml")
+    assert [light.kind for light in scene.lights()] == kinds
+    assert [light.position[0] for light in scene.lights() if light.kind != "directional"] == \
+        [0, 1, 3, 4]

@@ -739,3 +739,16 @@ def test_nesting_message_names_the_limit_not_a_parser_option(tmp_path):
         parse_xml(b"<world>" + b"<group>" * 300 + b"</group>" * 300 + b"</world>", "deep.xml")
     assert "nested more than 256 deep" in str(exc.value)
     assert "XML_PARSE_HUGE" not in str(exc.value)
+
+
+def test_a_directional_light_without_direction_lights_from_above(tmp_path):
+    """The direction of a directional light points towards the light: the default (0, 1, 0)
+    lights the scene from above (a spot's default, where it points, stays (0, -1, 0))."""
+    from engine.io.scene_xml import read_scene
+
+    path = tmp_path / "s.xml"
+    path.write_text("<world><camera><position x='0' y='0' z='5'/><lookAt x='0' y='0' z='0'/>"
+                    "</camera><lights><light/><light type='spot'/></lights></world>")
+    sun, spot = read_scene(path).lights
+    assert sun.kind == "directional" and sun.direction.tolist() == [0, 1, 0]
+    assert spot.kind == "spot" and spot.direction.tolist() == [0, -1, 0]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import logging
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,7 @@ import numpy as np
 
 from engine.core.bounds import merge_spheres
 from engine.core.camera import look_at, perspective
+from engine.core.errors import FormatError
 from engine.core.memory import retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
@@ -177,7 +179,8 @@ class Scene:
         return self.projection_matrix(aspect) @ self.view_matrix()
 
     def lights(self) -> list[Light]:
-        return [light for _, light in self.query(Light)]
+        """The lights in the order the scene file gives them (entities are made in that order)."""
+        return [light for _, light in sorted(self.query(Light), key=lambda pair: pair[0])]
 
     def bounds(self) -> tuple[np.ndarray, float]:
         """The sphere around every root's sphere: (centre (3,), radius; < 0 for an empty scene)."""
@@ -227,10 +230,38 @@ class Scene:
 def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> Scene:
     """Read an XML world file and build its Scene.
 
+    ``strict``: what would be a warning is an error, also while building (a missing texture,
+    one downscaled): the first such warning is raised as a FormatError instead of printed.
+
     Raises:
         FormatError: the XML, an included file or a model file is broken or missing (the
             message names file:line:col).
     """
     from engine.io.scene_xml import read_scene
 
-    return Scene(read_scene(path, strict=strict), assets=assets)
+    desc = read_scene(path, strict=strict)
+    if not strict:
+        return Scene(desc, assets=assets)
+    logger, seen = logging.getLogger("engine"), _Keep()
+    propagate, logger.propagate = logger.propagate, False
+    logger.addHandler(seen)
+    try:
+        scene = Scene(desc, assets=assets)
+    finally:
+        logger.removeHandler(seen)
+        logger.propagate = propagate
+    if seen.messages:
+        scene.close()
+        raise FormatError(f"{seen.messages[0]} (an error with --strict)")
+    return scene
+
+
+class _Keep(logging.Handler):
+    """Warnings kept, not printed (load_scene with ``strict``)."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())

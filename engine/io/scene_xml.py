@@ -330,6 +330,8 @@ class _Reader(FieldReader):
                 raise self.attr_error(doc, el, "type", "must be point, directional, spot or "
                                       f"spotlight, got {quote(a['type'])}")
         light = LightDesc(kind, pos=doc.src.pos(el))
+        if kind == "directional":  # no direction written: lit from straight above
+            light.direction = _array([0.0, 1.0, 0.0])
         if kind != "directional":
             light.position = _array(self.vec(doc, el, a, _POS, 0.0))
         if kind != "point" and any(k in a for k in _DIR):
