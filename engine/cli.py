@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from engine import __version__
-from engine.core.console import configure_logging
+from engine.core.console import KeptWarnings, configure_logging
 from engine.core.errors import EngineError
 
 
@@ -34,22 +34,11 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
-class _Collect(logging.Handler):
-    """Keeps warning messages (they still print too) for the reports."""
-
-    def __init__(self):
-        super().__init__(logging.WARNING)
-        self.messages: list[str] = []
-
-    def emit(self, record):
-        self.messages.append(record.getMessage())
-
-
 def _load(args):
     """(scene, seconds to load, warnings logged while loading); warnings still print."""
     from engine.ecs.scene import load_scene
 
-    collect = _Collect()
+    collect = KeptWarnings()
     logging.getLogger().addHandler(collect)
     try:
         start = time.perf_counter()

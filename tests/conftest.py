@@ -18,5 +18,13 @@ def shared() -> Path:
 
 
 @pytest.fixture
+def gl() -> str:
+    """'gl' where the gl backend runs; skips without a context (fails in CI: tests/glcheck.py)."""
+    from tests.glcheck import gl_or_skip
+
+    return gl_or_skip()
+
+
+@pytest.fixture
 def teapot(shared) -> Path:
     return shared / "seed-tests" / "models" / "teapot.patch"

@@ -6,25 +6,20 @@ Without a GL context the tests skip on a user's machine but FAIL in CI (CI=true)
 
 from __future__ import annotations
 
-import os
 
 import numpy as np
 import pytest
 
-from engine.backends import backend_class
 from engine.ecs import load_scene
 from engine.render import metrics
 from engine.render.offscreen import render, render_frame
 from engine.render.reference import regenerate_scene
+from tests.glcheck import gl_or_skip
 
 
 @pytest.fixture(scope="module", autouse=True)
 def gl_available():
-    ok, why = backend_class("gl").availability()
-    if not ok:
-        if os.environ.get("CI"):
-            pytest.fail(f"no OpenGL context in CI: {why}")
-        pytest.skip(f"no OpenGL context here: {why}")
+    gl_or_skip()
 
 
 def _teacher_scenes(shared):

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from engine.core.camera import look_at
 from engine.core.curves import CurveSet, phases
 from engine.core.normals import vertex_normals
-from engine.core.transforms import cofactor3, rotations
+from engine.core.transforms import cofactor3
 from generator.registry import default_registry
 
 EPS = np.finfo(np.float64).eps

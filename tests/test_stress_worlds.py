@@ -13,13 +13,11 @@ broken setup.
 from __future__ import annotations
 
 import math
-import os
 from fractions import Fraction
 
 import numpy as np
 import pytest
 
-from engine.backends import backend_class
 from engine.core.frame import RenderOptions, lines_clip_matrix
 from engine.ecs import load_scene
 from engine.ecs.frame import build_frame, choose_lods
@@ -31,16 +29,6 @@ from generator.registry import default_registry
 SIZE = (96, 72)
 FAR = [(1e7, 1e7, 1e7), (-1e7, 3e7, 1e7)]
 NO_AXES = RenderOptions(axes=False)  # the axes stay at the world's origin, the scene moves
-
-
-@pytest.fixture
-def gl():
-    ok, why = backend_class("gl").availability()
-    if not ok:
-        if os.environ.get("CI"):
-            pytest.fail(f"no OpenGL context in CI: {why}")
-        pytest.skip(f"no OpenGL context here: {why}")
-    return "gl"
 
 
 @pytest.fixture(scope="module")

@@ -29,3 +29,14 @@ def configure_logging() -> None:
         handler.setFormatter(logging.Formatter("warning: %(message)s"))
         root.addHandler(handler)
     root.setLevel(logging.WARNING)
+
+
+class KeptWarnings(logging.Handler):
+    """Collects the messages of warnings while attached (engine info's report, --strict)."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())

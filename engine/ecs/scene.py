@@ -19,6 +19,7 @@ import numpy as np
 
 from engine.core.bounds import merge_spheres
 from engine.core.camera import look_at, perspective
+from engine.core.console import KeptWarnings
 from engine.core.errors import FormatError
 from engine.core.memory import retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
@@ -242,7 +243,7 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> 
     desc = read_scene(path, strict=strict)
     if not strict:
         return Scene(desc, assets=assets)
-    logger, seen = logging.getLogger("engine"), _Keep()
+    logger, seen = logging.getLogger("engine"), KeptWarnings()
     propagate, logger.propagate = logger.propagate, False
     logger.addHandler(seen)
     try:
@@ -254,14 +255,3 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> 
         scene.close()
         raise FormatError(f"{seen.messages[0]} (an error with --strict)")
     return scene
-
-
-class _Keep(logging.Handler):
-    """Warnings kept, not printed (load_scene with ``strict``)."""
-
-    def __init__(self):
-        super().__init__(logging.WARNING)
-        self.messages: list[str] = []
-
-    def emit(self, record):
-        self.messages.append(record.getMessage())

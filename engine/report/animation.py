@@ -164,7 +164,7 @@ def markdown(result: dict) -> str:
 def figure(result: dict, plt):
     """Two log-log panels: relative deviation against samples per loop (uniform lines, adaptive
     markers) and against the time to compute the samples."""
-    from engine.report.plots import COLORS, panels, plain_log_ticks
+    from engine.report.plots import COLORS, panels, plain_log_ticks, small_labels
 
     fig, (count, speed) = panels(plt, 2)
     for color, loop in zip(COLORS, result["loops"]):
@@ -186,10 +186,7 @@ def figure(result: dict, plt):
               title="chord deviation against samples")
     speed.set(xlabel="time to sample (µs)", ylabel="deviation / loop size",
               title="chord deviation against time")
-    for ax in (count, speed):
-        ax.title.set_fontsize(9)
-        ax.xaxis.label.set_fontsize(8)
-        ax.yaxis.label.set_fontsize(8)
+    small_labels(count, speed)
     count.legend(fontsize=6, ncol=2)
     plain_log_ticks(speed.xaxis, [1e6 * r["time_s"] for loop in result["loops"]
                                   for r in loop["uniform"] + loop["adaptive"]])

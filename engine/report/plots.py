@@ -40,6 +40,14 @@ def panels(plt, count: int, height_in: float = 3.3):
     return fig, list(axes[0])
 
 
+def small_labels(*axes) -> None:
+    """The report's type sizes: 9 pt titles, 8 pt axis labels (the PNGs are small)."""
+    for ax in axes:
+        ax.title.set_fontsize(9)
+        ax.xaxis.label.set_fontsize(8)
+        ax.yaxis.label.set_fontsize(8)
+
+
 def plain_log_ticks(axis, values) -> None:
     """Label a log ``axis`` at 1-2-5 steps inside the range of ``values`` in plain numbers
     (matplotlib's default labels minor ticks as 3x10^1 on a range under a decade: they overlap)."""

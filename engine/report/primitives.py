@@ -144,7 +144,7 @@ def markdown(result: dict) -> str:
 def figure(result: dict, plt):
     """Three log-log panels against the triangle count: position error, interpolated normal
     error, generation time; one line per primitive."""
-    from engine.report.plots import COLORS, panels
+    from engine.report.plots import COLORS, panels, small_labels
 
     fig, (pos, nrm, tim) = panels(plt, 3)
     for color, prim in zip(COLORS, result["primitives"]):
@@ -162,10 +162,7 @@ def figure(result: dict, plt):
     nrm.set(xlabel="triangles", ylabel="normal error (degrees)",
             title="interpolated normal at centroids")
     tim.set(xlabel="triangles", ylabel="generation time (ms)", title="generation time")
-    for ax in (pos, nrm, tim):
-        ax.title.set_fontsize(9)
-        ax.xaxis.label.set_fontsize(8)
-        ax.yaxis.label.set_fontsize(8)
+    small_labels(pos, nrm, tim)
     pos.legend(fontsize=7)
     nrm.legend(fontsize=7, title="sphere, cylinder: 0", title_fontsize=7)
     return fig

@@ -269,7 +269,7 @@ def markdown(result: dict) -> str:
 def figure(result: dict, plt):
     """Two log-log panels: image error against frame time (a line per backend and resolution,
     along the tessellation levels), and image error against triangles."""
-    from engine.report.plots import COLORS, panels
+    from engine.report.plots import COLORS, panels, small_labels
 
     fig, (speed, mesh) = panels(plt, 2)
     styles = {"soft": ("o", "-"), "gl": ("s", "--")}
@@ -288,9 +288,6 @@ def figure(result: dict, plt):
               title="error against frame time (points: tessellations)")
     mesh.set(xlabel="triangles", ylabel="MAE (0-255 per channel)",
              title="error against triangle count")
-    for ax in (speed, mesh):
-        ax.title.set_fontsize(9)
-        ax.xaxis.label.set_fontsize(8)
-        ax.yaxis.label.set_fontsize(8)
+    small_labels(speed, mesh)
     speed.legend(fontsize=7, ncol=2, loc="lower left")
     return fig
