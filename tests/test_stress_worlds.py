@@ -279,3 +279,27 @@ def test_a_large_path_seen_up_close_is_drawn_where_it_is(radius):
     error = np.abs(c32[seen, :2] / c32[seen, 3:] - ndc64[seen]).max() * h / 2
     assert seen.sum() > 100
     assert error <= 0.25
+
+
+@pytest.mark.parametrize("offset", [(3e7, 3e7, 3e7), (1e8, 0.0, 0.0)])
+def test_edges_on_pixel_boundaries_stay_put_far_away_soft(tmp_path, offset):
+    """A wireframe box seen straight on, its edges exactly on pixel boundaries (fov 90 at
+    distance 2: x = +-1 lands on ndc +-0.5): far from the origin the soft backend draws the same
+    pixels, because its clip coordinates come from eye-relative positions (it used to multiply
+    the absolute ones, and the rounding at 3e7 moved edges across pixel boundaries: MAE 3.9)."""
+    write_3d(tmp_path / "b.3d", default_registry().get("box")(length=2, divisions=3,
+                                                             multi_textured=False))
+
+    def image(x, y, z):
+        path = tmp_path / "w.xml"
+        path.write_text(
+            f"<world><window width='128' height='128'/><camera><position x='{x!r}' y='{y!r}' "
+            f"z='{z + 2.0!r}'/><lookAt x='{x!r}' y='{y!r}' z='{z!r}'/><projection fov='90' "
+            "near='0.5' far='100'/></camera><group><transform><translate "
+            f"x='{x!r}' y='{y!r}' z='{z!r}'/></transform><models><model file='b.3d'/></models>"
+            "</group></world>")
+        return render(load_scene(path), 0.0, (128, 128), NO_AXES, "soft")
+
+    home = image(0.0, 0.0, 0.0)
+    assert (home == 255).all(axis=-1).sum() > 300  # the wireframe is there
+    assert np.array_equal(image(*offset), home)

@@ -149,8 +149,3 @@ class FrameData:
     def clip_from_world(self) -> np.ndarray:
         """OpenGL convention (z in [-w, w]): what culling and picking reason with."""
         return self.projection @ self.view
-
-    @property
-    def depth_clip_from_world(self) -> np.ndarray:
-        """What the backends draw with: reversed Z (engine.core.depth), z' in [0, w]."""
-        return depth_projection(self.projection) @ self.view

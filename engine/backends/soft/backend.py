@@ -16,7 +16,7 @@ from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
-from engine.core.depth import CLEAR_DEPTH
+from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import FrameData, LightData, lines_clip_matrix
 from engine.core.transforms import cofactor3
 
@@ -51,7 +51,11 @@ class SoftBackend(Backend):
     def draw(self, frame: FrameData) -> None:
         w, h = self.width, self.height
         self._clear(frame)
-        pv = frame.depth_clip_from_world
+        # camera-relative like the gl backend: clip = P R (p - eye), the translation taken out
+        # in float64 per instance, so far from the origin nothing large is ever multiplied
+        view = frame.view.copy()
+        view[:3, 3] = 0.0
+        pv = depth_projection(frame.projection) @ view
         wire = []  # wireframe segments (clip space) and their entity ids
         for number, batch in enumerate(frame.batches):
             self._batch_base = int(self._material_base[number])
@@ -120,14 +124,16 @@ class SoftBackend(Backend):
 
     def _vertex_stage(self, batch, lo: int, hi: int, pv: np.ndarray, eye: np.ndarray):
         """Corners of every triangle of instances lo..hi: clip (T, 3, 4), varyings (T, 3, 8),
-        instance (T,).  float64; the varying position is relative to the eye."""
+        instance (T,).  float64, positions relative to the eye (``pv``: clip from eye-relative
+        world coordinates)."""
         mesh = self.meshes[batch.mesh]
         m = batch.models[lo:hi]
-        world = np.einsum("nij,vj->nvi", m[:, :3, :3], mesh.positions) + m[:, None, :3, 3]
-        clip = np.einsum("ij,nvj->nvi", pv[:, :3], world) + pv[:, 3]
+        rel = (np.einsum("nij,vj->nvi", m[:, :3, :3], mesh.positions)
+               + (m[:, :3, 3] - eye)[:, None, :])
+        clip = np.einsum("ij,nvj->nvi", pv[:, :3], rel) + pv[:, 3]
         v = mesh.vertex_count
         var = np.zeros((len(m), v, 8))
-        var[..., _POS] = world - eye
+        var[..., _POS] = rel
         if mesh.normals is not None:
             var[..., _NRM] = np.einsum("nij,vj->nvi", cofactor3(m[:, :3, :3]), mesh.normals)
         if mesh.texcoords is not None:
