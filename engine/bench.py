@@ -3,7 +3,8 @@
 Time to first frame counts from the start of loading to the first image read back.  Per frame:
 the systems (animation, transforms, bounds, culling: Scene.timings), batching (FrameData),
 drawing (the backend, read-back included so GL work is finished), draw calls (one per batch,
-plus one per overlay: axes, static paths, moving paths, ...) and drawn entities.
+plus one per overlay: axes, static paths, moving paths, normals; one for all bounding
+spheres) and drawn entities.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
             first = t3 - start
             continue  # the first frame (uploads) is reported apart
         rows.append((t3 - t0, dict(scene.timings), t2 - t1, t3 - t2,
-                     len(frame.batches) + len(frame.overlays)))
+                     len(frame.batches) + len(frame.overlays) + (1 if len(frame.bounds) else 0)))
     total = np.array([r[0] for r in rows]) * 1e3
     systems = {k: float(np.mean([r[1][k] for r in rows])) for k in rows[0][1]} if rows else {}
     return {

@@ -96,3 +96,29 @@ def test_a_size_over_the_gpus_limit_is_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "largest framebuffer side" in err[0], err
     assert not (tmp_path / "o.png").exists()
+
+
+def test_bounding_spheres_one_instanced_draw_same_pixels_as_soft(tmp_path):
+    """Bounding spheres: three red great circles per visible model, drawn by gl as one
+    instanced draw of a single unit set, pixel for pixel where the soft backend draws them."""
+    from engine.core.frame import RenderOptions
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "b.3d", default_registry().get("sphere")(radius=1, slices=12, stacks=6))
+    groups = "".join(f"<group><transform><translate x='{x}' y='0' z='{z}'/></transform><models>"
+                     "<model file='b.3d'/></models></group>"
+                     for x, z in ((-2.5, 0), (0, -1), (2.5, 0.5)))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='160' height='120'/><camera><position x='1' y='3' z='8'/>"
+        f"<lookAt x='0' y='0' z='0'/></camera>{groups}</world>")
+    options = RenderOptions(bounds=True, axes=False)
+    scene = load_scene(tmp_path / "s.xml")
+    soft = render(scene, 0.0, options=options, backend="soft")
+    gl = render(scene, 0.0, options=options, backend="gl")
+    red = (soft[..., 0] == 255) & (soft[..., 1] == 0) & (soft[..., 2] == 0)
+    assert red.sum() > 200                                  # three spheres' circles
+    diff = np.abs(soft.astype(int) - gl).max(axis=2)
+    assert (diff > 32).mean() <= 0.005 and metrics.mae(soft, gl) <= 1.0
+    plain = render(scene, 0.0, options=RenderOptions(axes=False), backend="gl")
+    assert not ((plain[..., 0] == 255) & (plain[..., 1] == 0) & (plain[..., 2] == 0)).any()

@@ -8,7 +8,9 @@ what makes the soft-vs-gl agreement tests meaningful.
                             (mesh, texture) pair; materials (n, 13) float64 = diffuse rgb,
                             ambient rgb, specular rgb, emissive rgb, shininess; ids (n,) uint32
     Lines.points          : (2K, 3) float64 segment end points in world space, colours (K, 3);
-                            FrameData.overlays is a tuple of them (axes, paths, bounds, ...)
+                            FrameData.overlays is a tuple of them (axes, paths, normals)
+    bounds                : (n, 4) float64 spheres (centre, radius) drawn as three great circles
+                            each in BOUNDS_COLOR (the gl backend instances one unit set)
     lights                : LightData arrays, world space (unaffected by group transforms)
 """
 
@@ -23,6 +25,10 @@ from engine.core.depth import REVERSED_Z, depth_projection
 POLYGON_MODES = ("auto", "fill", "line")
 #: A coarser level of detail is drawn when its geometric error covers at most this many pixels.
 LOD_PIXELS = 0.5
+#: Colour of the bounding-sphere overlay.
+BOUNDS_COLOR = (1.0, 0.0, 0.0)
+#: Segments per great circle of a drawn bounding sphere.
+BOUNDS_SEGMENTS = 24
 #: Lines.anchor: a line set spanning more than this many times its distance from the camera is
 #: transformed relative to the camera rather than to its own centre.
 ANCHOR_SPAN = 1000.0
@@ -110,6 +116,30 @@ def lines_clip_matrix(frame: FrameData, anchor: np.ndarray, remap=REVERSED_Z) ->
     return (depth_projection(frame.projection, remap) @ view @ shift).astype(np.float32)
 
 
+def great_circles(segments: int = BOUNDS_SEGMENTS) -> np.ndarray:
+    """(6 segments, 3) float32 end points of three unit great circles (XY, XZ, YZ), as
+    consecutive pairs: the shape every bounding sphere is drawn with."""
+    a = np.arange(segments + 1) * 2 * np.pi / segments
+    c, s, z = np.cos(a), np.sin(a), np.zeros_like(a)
+    rings = np.stack([np.stack([c, s, z], 1), np.stack([c, z, s], 1), np.stack([z, c, s], 1)])
+    out = np.empty((3, segments, 2, 3))
+    out[:, :, 0], out[:, :, 1] = rings[:, :-1], rings[:, 1:]
+    return out.reshape(-1, 3).astype(np.float32)
+
+
+def bounds_clip(frame: FrameData, remap=REVERSED_Z) -> np.ndarray:
+    """(n x 6 segments, 4) float32 clip coordinates of the bounding-sphere circles, as the gl
+    backend's instanced vertex stage computes them: centre - eye in float64, then float32
+    centre + radius x unit point, then the rotation-only clip matrix."""
+    spheres = np.asarray(frame.bounds, np.float64)
+    rel = (spheres[:, :3] - np.asarray(frame.camera_position, np.float64)).astype(np.float32)
+    radius = spheres[:, 3].astype(np.float32)
+    points = rel[:, None, :] + radius[:, None, None] * great_circles()[None]
+    m = lines_clip_matrix(frame, frame.camera_position, remap)
+    flat = points.reshape(-1, 3)
+    return np.concatenate([flat, np.ones((len(flat), 1), np.float32)], axis=1) @ m.T
+
+
 @dataclass(slots=True)
 class LightData:
     """kind (L,) int: 0 directional, 1 point, 2 spot; position, direction (L, 3); cos_cutoff (L,)."""
@@ -137,6 +167,7 @@ class FrameData:
     lit: bool               # lighting on (filled and the scene has lights)
     cull_back: bool = True
     clear_color: tuple = (0.0, 0.0, 0.0)
+    bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def lines(self) -> Lines:

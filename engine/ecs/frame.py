@@ -17,7 +17,6 @@ from engine.core.transforms import static_step_matrix
 
 AXIS_LENGTH = 100_000.0
 CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white
-BOUNDS_COLOR = (1.0, 0.0, 0.0)
 NORMALS_COLOR = (0.0, 0.0, 1.0)
 #: Largest gap between a drawn path and the exact curve, relative to the path's size: about 0.2
 #: pixels for a path filling a 1000-pixel view.
@@ -109,21 +108,6 @@ class _CurveOverlay:
         return out
 
 
-def _sphere_lines(spheres: np.ndarray, segments: int = 24) -> Lines:
-    """Three great circles per sphere (cx, cy, cz, r) rows."""
-    if not len(spheres):
-        return Lines()
-    a = np.arange(segments + 1) * 2 * np.pi / segments
-    c, s = np.cos(a), np.sin(a)
-    z = np.zeros_like(a)
-    rings = np.stack([np.stack([c, s, z], 1), np.stack([c, z, s], 1), np.stack([z, c, s], 1)])
-    start, end = rings[:, :-1].reshape(-1, 3), rings[:, 1:].reshape(-1, 3)
-    pts = np.empty((len(spheres), 2 * len(start), 3))
-    pts[:, 0::2] = spheres[:, None, :3] + spheres[:, 3, None, None] * start
-    pts[:, 1::2] = spheres[:, None, :3] + spheres[:, 3, None, None] * end
-    return Lines(pts.reshape(-1, 3), np.tile(BOUNDS_COLOR, (len(spheres) * len(start), 1)))
-
-
 def _normal_lines(scene, visible: np.ndarray) -> Lines:
     parts = []
     arrays = scene.arrays
@@ -207,9 +191,10 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         if "curves" not in cache:
             cache["curves"] = _CurveOverlay(scene)
         overlays.extend(cache["curves"].lines(arrays))
+    bounds = np.zeros((0, 4))
     if options.bounds:
-        n_groups = len(arrays.entity)
-        overlays.append(_sphere_lines(arrays.spheres[n_groups + visible]))
+        bounds = arrays.spheres[len(arrays.entity) + visible]
+        bounds = bounds[bounds[:, 3] > 0]
     if options.normals:
         overlays.append(_normal_lines(scene, visible))
 
@@ -220,5 +205,5 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         camera_position=np.asarray(scene.camera.position, np.float64),
         lights=lights, batches=batches,
         overlays=tuple(o for o in overlays if len(o.colors)),
-        filled=filled, lit=filled, cull_back=options.cull_back,
+        filled=filled, lit=filled, cull_back=options.cull_back, bounds=bounds,
     )

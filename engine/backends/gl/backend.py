@@ -17,7 +17,7 @@ from engine.backends.gl import shaders
 from engine.backends.gl.overlay import LineSets
 from engine.core.depth import depth_projection
 from engine.core.errors import BackendError
-from engine.core.frame import FrameData
+from engine.core.frame import BOUNDS_COLOR, FrameData, great_circles, lines_clip_matrix
 from engine.core.transforms import cofactor3
 
 _CONTEXT_ERROR = None
@@ -106,6 +106,7 @@ class GLBackend(Backend):
         self.textures: list = []
         self._overlays = None  # LineSets, made with the line program on first use
         self._present = None   # a colour-only framebuffer to copy from, made on first use
+        self._circles = None   # the unit great circles every bounding sphere is drawn with
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -144,6 +145,9 @@ class GLBackend(Backend):
             if kind == "shaded":
                 src = shaders.SHADED_FRAGMENT % {"lights": lights, "textured": int(textured)}
                 prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX, fragment_shader=src)
+            elif kind == "bounds":
+                prog = self.ctx.program(vertex_shader=shaders.BOUNDS_VERTEX,
+                                        fragment_shader=shaders.BOUNDS_FRAGMENT)
             elif kind == "wire":
                 prog = self.ctx.program(vertex_shader=shaders.WIRE_VERTEX,
                                         fragment_shader=shaders.WIRE_FRAGMENT)
@@ -225,7 +229,33 @@ class GLBackend(Backend):
             ctx.disable(moderngl.CULL_FACE)
             for lines in unkeyed:
                 self._overlays.draw_unkeyed(lines, frame)
+        if len(frame.bounds):
+            self._draw_bounds(frame)
         ctx.finish()
+
+    def _draw_bounds(self, frame) -> None:
+        """Every bounding sphere in one instanced draw of the same three unit circles."""
+        import moderngl
+
+        ctx = self.ctx
+        self.fbo_lines.use()
+        ctx.disable(moderngl.CULL_FACE)
+        if self._circles is None:
+            self._circles = ctx.buffer(great_circles().tobytes())
+        spheres = np.asarray(frame.bounds, np.float64)
+        inst = np.empty((len(spheres), 4), np.float32)
+        inst[:, :3] = spheres[:, :3] - frame.camera_position
+        inst[:, 3] = spheres[:, 3]
+        ibuf = ctx.buffer(inst.tobytes())
+        prog = self._program("bounds")
+        prog["view_projection"].write(
+            lines_clip_matrix(frame, frame.camera_position, self.depth_mode.matrix).T.tobytes())
+        prog["color"].value = BOUNDS_COLOR
+        vao = ctx.vertex_array(prog, [(self._circles, "3f", "in_unit"),
+                                      (ibuf, "4f/i", "in_sphere")])
+        vao.render(moderngl.LINES, instances=len(spheres))
+        vao.release()
+        ibuf.release()
 
     def read_color(self) -> np.ndarray:
         with self.ctx:
@@ -261,8 +291,8 @@ class GLBackend(Backend):
         with self.ctx:
             if self._overlays is not None:
                 self._overlays.release()
-            for obj in (self.fbo, self.fbo_lines, self._present, self._color, self._ids,
-                        self._depth, *self._programs.values(), *self.textures):
+            for obj in (self.fbo, self.fbo_lines, self._present, self._circles, self._color,
+                        self._ids, self._depth, *self._programs.values(), *self.textures):
                 if obj is not None:
                     obj.release()
             for vbo, ibo, _ in self.meshes:

@@ -116,3 +116,18 @@ in vec3 v_color;
 layout(location = 0) out vec4 out_color;
 void main() { out_color = vec4(v_color, 1.0); }
 """
+
+BOUNDS_VERTEX = """
+#version 330
+in vec3 in_unit;      // a point of the three unit great circles (one set for all spheres)
+in vec4 in_sphere;    // per instance: centre - eye (camera-relative), radius
+uniform mat4 view_projection;
+void main() { gl_Position = view_projection * vec4(in_sphere.xyz + in_sphere.w * in_unit, 1.0); }
+"""
+
+BOUNDS_FRAGMENT = """
+#version 330
+uniform vec3 color;
+layout(location = 0) out vec4 out_color;
+void main() { out_color = vec4(color, 1.0); }
+"""

@@ -17,7 +17,7 @@ from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
 from engine.backends.soft.shading import shade
 from engine.core.depth import CLEAR_DEPTH, depth_projection
-from engine.core.frame import FrameData, LightData, lines_clip_matrix
+from engine.core.frame import BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix
 from engine.core.transforms import cofactor3
 
 log = logging.getLogger("engine.backends")
@@ -99,6 +99,10 @@ class SoftBackend(Backend):
             ph = (np.concatenate([p32, np.ones((len(p32), 1), np.float32)], axis=1)
                   @ m32.T).astype(np.float64)
             self._lines(ph[0::2], ph[1::2], lines.colors, None)
+        if len(frame.bounds):  # the gl backend's instanced bounds, computed the same way
+            clip = bounds_clip(frame).astype(np.float64)
+            self._lines(clip[0::2], clip[1::2],
+                        np.broadcast_to(np.asarray(BOUNDS_COLOR), (len(clip) // 2, 3)), None)
 
     def _clear(self, frame: FrameData) -> None:
         n = self.width * self.height
