@@ -33,10 +33,9 @@ from engine.io.scene_desc import (
     DEFAULT_AMBIENT, DEFAULT_DIFFUSE, DEFAULT_FAR, DEFAULT_FOV, DEFAULT_NEAR, DEFAULT_SPOT_CUTOFF,
     AssetRef, CameraDesc, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
 )
+from engine.io.scene_schema import MAX_WINDOW_SIDE  # the reader's limit
 from engine.io.scene_write import check_text, write_scene
 
-#: Largest window side the reader accepts (engine.io.scene_xml.MAX_WINDOW_SIDE).
-MAX_WINDOW_SIDE = 100_000
 _CAMERA_KINDS = ("orbital", "free", "thirdperson")
 
 

@@ -34,7 +34,6 @@ that names the element or attribute and what was expected.  Parsing itself is
 
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 
@@ -43,62 +42,14 @@ import numpy as np
 from engine.core.errors import FormatError
 from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
 from engine.io.scene_desc import (
-    DEFAULT_FAR, DEFAULT_FOV, DEFAULT_NEAR, DEFAULT_SPOT_CUTOFF, DEFAULT_WINDOW, AssetRef,
-    CameraDesc, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
+    DEFAULT_WINDOW, AssetRef, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
 )
-from engine.io.xml_fields import FieldReader, XmlDoc, plain_points, quote
+from engine.io.scene_schema import (
+    ATTRS, CHILDREN, INF, MAX_GROUP_DEPTH, MAX_INCLUDES, RGB, XYZ, attr_text,
+)
+from engine.io.scene_xml_view import ViewReader
+from engine.io.xml_fields import XmlDoc, plain_points
 from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
-
-#: Groups nested deeper than this (includes count), and files including each other deeper than
-#: this, are refused: it bounds the recursion.
-MAX_GROUP_DEPTH = 100
-#: Include directives processed for one scene at most (a diamond of includes grows fast).
-MAX_INCLUDES = 1000
-#: Largest accepted window side, in pixels.
-MAX_WINDOW_SIDE = 100_000
-
-_INF = math.inf
-_XYZ = ("x", "y", "z")
-_POS = ("posx", "posy", "posz")
-_DIR = ("dirx", "diry", "dirz")
-_RGB = ("r", "g", "b")
-
-_ATTRS = {
-    "world": frozenset(), "lights": frozenset(), "models": frozenset(), "xmls": frozenset(),
-    "transform": frozenset(), "color": frozenset(),
-    "window": frozenset({"width", "height"}),
-    "camera": frozenset({"type"}),
-    "position": frozenset(_XYZ), "lookat": frozenset(_XYZ), "up": frozenset(_XYZ),
-    "point": frozenset(_XYZ),
-    "projection": frozenset({"fov", "near", "far"}),
-    "light": frozenset({"type", "cutoff", *_POS, *_DIR}),
-    "group": frozenset({"file"}),
-    "translate": frozenset({"time", "align", *_XYZ}),
-    "rotate": frozenset({"angle", "time", "clockwise", *_XYZ}),
-    "scale": frozenset({"time", *_XYZ}),
-    "model": frozenset({"file", "name"}),
-    "texture": frozenset({"file"}),
-    "xml": frozenset({"file"}),
-    "diffuse": frozenset(_RGB), "ambient": frozenset(_RGB), "specular": frozenset(_RGB),
-    "emissive": frozenset(_RGB),
-    "shininess": frozenset({"value"}),
-}
-_CHILDREN = {
-    "world": frozenset({"window", "camera", "lights", "group", "xmls"}),
-    "camera": frozenset({"position", "lookat", "up", "projection", "group"}),
-    "lights": frozenset({"light"}),
-    "group": frozenset({"transform", "models", "group", "xmls"}),
-    "xmls": frozenset({"xml"}),
-    "transform": frozenset({"translate", "rotate", "scale"}),
-    "curve": frozenset({"point"}),
-    "models": frozenset({"model"}),
-    "model": frozenset({"texture", "color"}),
-    "color": frozenset({"diffuse", "ambient", "specular", "emissive", "shininess"}),
-}
-_LIGHT_KINDS = {"point": "point", "directional": "directional", "spot": "spot",
-                "spotlight": "spot"}
-_CAMERA_KINDS = {"orbital": "orbital", "free": "free", "thirdperson": "thirdperson",
-                 "third_person": "thirdperson", "third-person": "thirdperson"}
 
 
 def read_scene(path: str | os.PathLike, *, strict: bool = False) -> SceneDesc:
@@ -120,11 +71,11 @@ def parse_scene(source: str | bytes, path: str | os.PathLike = "<string>", *,
     return _Reader(name, strict).scene(name, to_bytes(source))
 
 
-class _Reader(FieldReader):
+class _Reader(ViewReader):
     """The state of one read: warnings so far, the include chain, lights from includes."""
 
-    ATTRS = _ATTRS
-    CHILDREN = _CHILDREN
+    ATTRS = ATTRS
+    CHILDREN = CHILDREN
 
     def __init__(self, name: str, strict: bool):
         super().__init__(strict)
@@ -231,125 +182,6 @@ class _Reader(FieldReader):
                 self.warn(doc.src.pos(root), "no <camera>: the camera will frame the scene")
         return window, camera, groups
 
-    def window(self, doc: XmlDoc, el) -> tuple[int, int]:
-        a = self.attrs(doc, el, "window")
-        self.no_children(doc, el, "<window> has no children")
-        return (self._side(doc, el, a, "width", DEFAULT_WINDOW[0]),
-                self._side(doc, el, a, "height", DEFAULT_WINDOW[1]))
-
-    def _side(self, doc: XmlDoc, el, a: dict, key: str, default: int) -> int:
-        text = a.get(key)
-        if text is None:
-            self.warn(doc.src.pos(el), f'<{el.tag}> has no "{key}": using {default}')
-            return default
-        try:
-            value = float(text)
-        except ValueError:
-            value = 0.0
-        if not 0 < value <= MAX_WINDOW_SIDE or not value.is_integer() or "_" in text:
-            raise self.attr_error(doc, el, key, f"must be a positive integer (at most "
-                                                f"{MAX_WINDOW_SIDE}), got {quote(text)}")
-        return int(value)
-
-    def camera(self, doc: XmlDoc, el) -> CameraDesc:
-        a = self.attrs(doc, el, "camera")
-        kind = "orbital"
-        if "type" in a:
-            kind = _CAMERA_KINDS.get(a["type"].strip().lower())
-            if kind is None:
-                raise self.attr_error(doc, el, "type", "must be orbital, free or thirdperson, got "
-                                      + quote(a["type"]))
-        parts: dict[str, object] = {}
-        players = []
-        for name, child in self.children(doc, el, "camera"):
-            if name == "group":
-                players.append(child)
-            elif name in parts:
-                self.warn(doc.src.pos(child),
-                          f"duplicate <{child.tag}> in <{el.tag}> (only the first is used)")
-            else:
-                parts[name] = child
-        cam = CameraDesc(position=self._point(doc, el, parts, "position"),
-                         look_at=self._point(doc, el, parts, "lookat"), kind=kind,
-                         pos=doc.src.pos(el))
-        if "up" in parts:
-            up_el = parts["up"]
-            up = self.vec(doc, up_el, self.attrs(doc, up_el, "up"), _XYZ, 0.0)
-            self.no_children(doc, up_el, f"<{up_el.tag}> has no children")
-            if up == [0.0, 0.0, 0.0]:
-                raise FormatError(f"<{up_el.tag}> must not be (0, 0, 0)", doc.src.pos(up_el))
-            cam.up = _array(up)
-        if "projection" in parts:
-            self._projection(doc, parts["projection"], cam)
-        if kind == "thirdperson":
-            if not players:
-                raise FormatError(f'<{el.tag} type="{a["type"]}"> is missing required element '
-                                  "<group> (the player)", doc.src.pos(el))
-            for extra in players[1:]:
-                self.warn(doc.src.pos(extra), f"duplicate <{extra.tag}> in <{el.tag}> (only the "
-                                              "first is the player)")
-            cam.player = self.group(doc, players[0], 1)
-        elif players:
-            self.warn(doc.src.pos(players[0]), f'<{players[0].tag}> in <{el.tag} type="{kind}"> '
-                                               '(ignored: only type="thirdperson" has a player)')
-        return cam
-
-    def _point(self, doc: XmlDoc, cam_el, parts: dict, name: str):
-        el = parts.get(name)
-        if el is None:
-            shown = "lookAt" if name == "lookat" else name
-            raise FormatError(f"<{cam_el.tag}> is missing required element <{shown}>",
-                              doc.src.pos(cam_el))
-        self.no_children(doc, el, f"<{el.tag}> has no children")
-        return _array(self.vec(doc, el, self.attrs(doc, el, name), _XYZ, 0.0))
-
-    def _projection(self, doc: XmlDoc, el, cam: CameraDesc) -> None:
-        a = self.attrs(doc, el, "projection")
-        self.no_children(doc, el, f"<{el.tag}> has no children")
-        fov = self.opt_number(doc, el, a, "fov", DEFAULT_FOV)
-        near = self.opt_number(doc, el, a, "near", DEFAULT_NEAR)
-        far = self.opt_number(doc, el, a, "far", DEFAULT_FAR)
-        if not 0 < fov < 180:
-            raise self.attr_error(doc, el, "fov", f"must be between 0 and 180 degrees "
-                                                  f"(exclusive), got {fov:g}")
-        if near <= 0:
-            raise self.attr_error(doc, el, "near", f"must be > 0, got {near:g}")
-        if far <= near:
-            key = "far" if "far" in a else "near"
-            raise self.attr_error(doc, el, key, f"must give far > near, got near={near:g} "
-                                                f"far={far:g}")
-        cam.fov_deg, cam.near, cam.far = fov, near, far
-
-    def light(self, doc: XmlDoc, el) -> LightDesc:
-        a = self.attrs(doc, el, "light")
-        self.no_children(doc, el, "<light> has no children")
-        kind = "directional"
-        if "type" in a:
-            kind = _LIGHT_KINDS.get(a["type"].strip().lower())
-            if kind is None:
-                raise self.attr_error(doc, el, "type", "must be point, directional, spot or "
-                                      f"spotlight, got {quote(a['type'])}")
-        light = LightDesc(kind, pos=doc.src.pos(el))
-        if kind == "directional":  # no direction written: lit from straight above
-            light.direction = _array([0.0, 1.0, 0.0])
-        if kind != "directional":
-            light.position = _array(self.vec(doc, el, a, _POS, 0.0))
-        if kind != "point" and any(k in a for k in _DIR):
-            direction = self.vec(doc, el, a, _DIR, 0.0)
-            if direction == [0.0, 0.0, 0.0]:
-                raise FormatError(f"<{el.tag}> direction (dirX, dirY, dirZ) must not be "
-                                  "(0, 0, 0)", doc.src.pos(el))
-            light.direction = _array(direction)
-        if kind == "spot":
-            cutoff = self.opt_number(doc, el, a, "cutoff", DEFAULT_SPOT_CUTOFF)
-            if not 0 < cutoff <= 180:
-                raise self.attr_error(doc, el, "cutoff", f"must be in (0, 180] degrees, got "
-                                                         f"{cutoff:g}")
-            light.cutoff_deg = cutoff
-        return light
-
-    # ------------------------------------------------------------------ groups
-
     def group(self, doc: XmlDoc, el, depth: int) -> GroupDesc:
         if depth > MAX_GROUP_DEPTH:
             raise FormatError(f"groups are nested more than {MAX_GROUP_DEPTH} deep",
@@ -394,7 +226,7 @@ class _Reader(FieldReader):
     def _translate(self, doc: XmlDoc, el, a: dict):
         if "time" not in a:
             self.no_children(doc, el, 'points need time="seconds"')
-            return Translate(self.vec(doc, el, a, _XYZ, 0.0))
+            return Translate(self.vec(doc, el, a, XYZ, 0.0))
         period = self._period(doc, el, a)
         align = self.boolean(doc, el, a, "align", False)
         return CurveTranslate(period, self._curve(doc, el, 0.0), align)
@@ -402,7 +234,7 @@ class _Reader(FieldReader):
     def _scale(self, doc: XmlDoc, el, a: dict):
         if "time" not in a:
             self.no_children(doc, el, 'points need time="seconds"')
-            return Scale(self.vec(doc, el, a, _XYZ, 1.0))
+            return Scale(self.vec(doc, el, a, XYZ, 1.0))
         return TimedScale(self._period(doc, el, a), self._curve(doc, el, 1.0))
 
     def _rotate(self, doc: XmlDoc, el, a: dict):
@@ -413,7 +245,7 @@ class _Reader(FieldReader):
                               "a timed rotation)", doc.src.pos(el))
         period = self._period(doc, el, a) if timed else 0.0
         angle = 0.0 if timed else self.number(doc, el, "angle", a["angle"])
-        axis = self.vec(doc, el, a, _XYZ, 0.0)
+        axis = self.vec(doc, el, a, XYZ, 0.0)
         if axis == [0.0, 0.0, 0.0]:
             raise FormatError(f"<{el.tag}> axis (x, y, z) must not be (0, 0, 0)",
                               doc.src.pos(el))
@@ -431,7 +263,7 @@ class _Reader(FieldReader):
         points = plain_points(el)
         if points is not None and len(points) >= 4 and np.isfinite(points).all():
             return points
-        allowed = _ATTRS["point"]
+        allowed = ATTRS["point"]
         points = []
         for _, point in self.children(doc, el, "curve"):
             a = {k.lower(): v for k, v in point.items()}
@@ -439,9 +271,9 @@ class _Reader(FieldReader):
                 a = self.attrs(doc, point, "point")
             if len(point):
                 self.no_children(doc, point, "<point> has no children")
-            points.append(self.vec(doc, point, a, _XYZ, default))
+            points.append(self.vec(doc, point, a, XYZ, default))
         if len(points) < 4:
-            raise FormatError(f'<{el.tag} time="{_attr_text(el, "time")}"> needs at least 4 '
+            raise FormatError(f'<{el.tag} time="{attr_text(el, "time")}"> needs at least 4 '
                               f"<point> elements (a closed Catmull-Rom curve), got {len(points)}",
                               doc.src.pos(el))
         return points
@@ -474,18 +306,7 @@ class _Reader(FieldReader):
                 material.shininess = self.opt_number(doc, child, a, "value", material.shininess)
                 continue
             old = getattr(material, name)
-            rgb = self.vec(doc, child, a, _RGB, _INF)      # inf (never a value): keep the default
-            setattr(material, name, tuple(o if v == _INF else v / 255.0
+            rgb = self.vec(doc, child, a, RGB, INF)      # inf (never a value): keep the default
+            setattr(material, name, tuple(o if v == INF else v / 255.0
                                           for o, v in zip(old, rgb)))
         return material
-
-
-def _attr_text(el, key: str) -> str:
-    for k, v in el.items():
-        if k.lower() == key:
-            return v
-    return ""
-
-
-def _array(values) -> np.ndarray:
-    return np.asarray(values, dtype=np.float64)
