@@ -149,26 +149,32 @@ def test_no_display_is_one_line_and_exit_2(scene):
 _SCREEN_PROBE = """
 import sys
 import numpy as np
+import pyglet
 from engine.ecs import load_scene
 from engine.window import make_window_class
 win = make_window_class()(load_scene(sys.argv[1]), sys.argv[2])
 win.show_hud = False
-for _ in range(2):
-    win.switch_to(); win.dispatch_events(); win.on_draw(); win.flip()
-w, h = win.get_framebuffer_size()
-win.switch_to()
-import pyglet
-shot = pyglet.image.get_buffer_manager().get_color_buffer().get_image_data()
-screen = np.frombuffer(shot.get_data("RGB", 3 * w), np.uint8).reshape(h, w, 3)[::-1]
-np.save(sys.argv[3], screen)
-np.save(sys.argv[4], win._backend.read_color())
+shots = []
+for size in [None, (80, 60)]:  # as opened, then resized (one backend, made again at the size)
+    if size:
+        win.set_size(*size)
+    for _ in range(2):
+        win.switch_to(); win.dispatch_events(); win.on_draw(); win.flip()
+    w, h = win.get_framebuffer_size()
+    win.switch_to()
+    shot = pyglet.image.get_buffer_manager().get_color_buffer().get_image_data()
+    screen = np.frombuffer(shot.get_data("RGB", 3 * w), np.uint8).reshape(h, w, 3)[::-1]
+    shots += [screen, win._backend.read_color()]
+assert len(win.scene._backends) == 1, win.scene._backends
+np.savez(sys.argv[3], *shots)
 """
 
 
 @pytest.mark.parametrize("backend", ["gl", "soft"])
 def test_window_screen_shows_the_rendered_frame_under_xvfb(tmp_path, scene, backend):
     """On a real (virtual) display the frame reaches the window: for gl as a GPU copy in the
-    window's context, for soft as a blitted image; the screen equals the backend's colour."""
+    window's context, for soft as a blitted image; the screen equals the backend's colour, also
+    after a resize (which replaces the backend, the window's context kept)."""
     import shutil
     import subprocess
     import sys
@@ -178,11 +184,14 @@ def test_window_screen_shows_the_rendered_frame_under_xvfb(tmp_path, scene, back
     probe = tmp_path / "probe.py"
     probe.write_text(_SCREEN_PROBE)
     done = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", sys.executable,
-                           str(probe), str(scene.path), backend, str(tmp_path / "screen.npy"),
-                           str(tmp_path / "frame.npy")], capture_output=True, text=True,
-                          timeout=120, env={k: v for k, v in os.environ.items() if k != "DISPLAY"})
+                           str(probe), str(scene.path), backend, str(tmp_path / "shots.npz")],
+                          capture_output=True, text=True, timeout=120,
+                          env={k: v for k, v in os.environ.items() if k != "DISPLAY"})
     assert done.returncode == 0, done.stderr[-2000:]
-    screen, frame = np.load(tmp_path / "screen.npy"), np.load(tmp_path / "frame.npy")
+    shots = np.load(tmp_path / "shots.npz")
+    screen, frame, resized_screen, resized_frame = (shots[f"arr_{i}"] for i in range(4))
     assert screen.shape == frame.shape == (48, 64, 3)
     assert frame[24, 32].max() > 50  # the lit ball is there
     assert np.array_equal(screen, frame)
+    assert resized_screen.shape == resized_frame.shape == (60, 80, 3)
+    assert resized_frame[30, 40].max() > 50 and np.array_equal(resized_screen, resized_frame)
