@@ -723,12 +723,15 @@ def test_the_unmutated_small_scene_is_clean():
     assert s.groups[0].children[0].steps[0].clockwise is True
 
 
-def test_nesting_past_libxml2s_limit_is_said_in_the_users_terms(tmp_path):
+def test_nesting_past_libxml2s_limit_is_said_in_the_users_terms(tmp_path, capsys):
     from engine.cli import main
 
     path = tmp_path / "deep.xml"
     path.write_text("<world>" + "<group>" * 300 + "</group>" * 300 + "</world>")
     assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "deep.xml:1:" in err[0], err
+    assert "nested more than 256 deep" in err[0] and "XML_PARSE_HUGE" not in err[0]
 
 
 def test_nesting_message_names_the_limit_not_a_parser_option(tmp_path):

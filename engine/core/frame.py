@@ -170,13 +170,6 @@ class FrameData:
     bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
-    def lines(self) -> Lines:
-        """All overlay segments as one Lines (for backends that draw them in one go)."""
-        if len(self.overlays) == 1:
-            return self.overlays[0]
-        return Lines.concatenate(list(self.overlays))
-
-    @property
     def clip_from_world(self) -> np.ndarray:
         """OpenGL convention (z in [-w, w]): what culling and picking reason with."""
         return self.projection @ self.view

@@ -16,28 +16,25 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import os
 
 _M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
 _done = False
 
 
-_LIBC: list = []
-
-
+@functools.cache
 def _libc():
     """The C library (once): glibc's soname first, the library search (~40 ms) only if needed."""
-    if not _LIBC:
-        lib = None
-        for find in (lambda: "libc.so.6", lambda: ctypes.util.find_library("c")):
-            try:
-                name = find()
-                lib = ctypes.CDLL(name) if name else None
-                break
-            except OSError:
-                continue
-        _LIBC.append(lib)
-    return _LIBC[0]
+    try:
+        return ctypes.CDLL("libc.so.6")
+    except OSError:
+        pass
+    name = ctypes.util.find_library("c")
+    try:
+        return ctypes.CDLL(name) if name else None
+    except OSError:
+        return None
 
 
 def release_freed_memory() -> None:

@@ -77,20 +77,25 @@ class _CurveOverlay:
             moving = (parent >= 0) & arrays.dynamic[np.maximum(parent, 0)]
             self._moving = np.flatnonzero(moving)
             self._moving_samples = np.flatnonzero(moving[self.owner])
+            # a moving sample's successor, as an index into the moving samples (same path)
+            self._moving_next = np.searchsorted(self._moving_samples,
+                                                self.next[self._moving_samples])
             still = np.flatnonzero(~moving[self.owner])
-            self._static = self._segments(world, still, key=("paths", next(_PATH_KEYS)))
+            self._static = self._segments(world[still], world[self.next[still]],
+                                          key=("paths", next(_PATH_KEYS)))
         if not len(self._moving):
             return self._static, Lines()
-        world = np.zeros((len(self.samples), 3))
-        world[self._moving_samples] = self._transform(arrays, self._moving)
-        return self._static, self._segments(world, self._moving_samples)
+        world = self._transform(arrays, self._moving)  # the moving samples only, in order
+        return self._static, self._segments(world, world[self._moving_next])
 
-    def _segments(self, world: np.ndarray, samples: np.ndarray, key=None) -> Lines:
-        """The segments from each of ``samples`` to the next sample of its (closed) path."""
-        pts = np.empty((2 * len(samples), 3))
-        pts[0::2], pts[1::2] = world[samples], world[self.next[samples]]
+    @staticmethod
+    def _segments(start: np.ndarray, end: np.ndarray, key=None) -> Lines:
+        """Segments from each of ``start`` to the matching ``end`` (the next sample of its
+        closed path), all in the path colour."""
+        pts = np.empty((2 * len(start), 3))
+        pts[0::2], pts[1::2] = start, end
         # one colour for all: a read-only broadcast view, not a (K, 3) copy
-        return Lines(pts, np.broadcast_to(np.asarray(CURVE_COLOR), (len(samples), 3)), key)
+        return Lines(pts, np.broadcast_to(np.asarray(CURVE_COLOR), (len(start), 3)), key)
 
     def _transform(self, arrays, curves: np.ndarray) -> np.ndarray:
         """World positions of the samples of ``curves`` (indices), in sample order."""

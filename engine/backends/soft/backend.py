@@ -14,7 +14,9 @@ import numpy as np
 
 from engine.backends.base import Backend
 from engine.backends.soft.clip import clip_near, clip_segments
-from engine.backends.soft.raster import edge_setup, rasterize, rasterize_lines, screen_area2
+from engine.backends.soft.raster import (
+    barycentric_coefficients, rasterize, rasterize_lines, screen_area2,
+)
 from engine.backends.soft.shading import shade
 from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix
@@ -272,7 +274,7 @@ def _uv_gradients(xy, inv_w, uv) -> np.ndarray:
     """Per triangle, the screen gradients of N = sum(l_i q_i uv_i) and S = sum(l_i q_i) (the
     l_i are affine in x and y, q_i = 1/w_i): (T, 6) = (dN/dx, dS/dx, dN/dy, dS/dy).  At a
     fragment, d(uv)/dx = (dN/dx - uv dS/dx) / S, since uv = N / S."""
-    coeff, _ = edge_setup(xy, screen_area2(xy))
+    coeff = barycentric_coefficients(xy, screen_area2(xy))
     out = np.empty((len(xy), 6))
     for axis, col in ((0, 0), (1, 3)):
         a = coeff[:, :, axis] * inv_w  # d(l_i q_i)/d axis, (T, 3)

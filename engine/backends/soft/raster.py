@@ -36,25 +36,21 @@ def screen_area2(xy: np.ndarray) -> np.ndarray:
     return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
 
 
-def edge_setup(xy: np.ndarray, area2: np.ndarray):
-    """Coefficients (T, 3, 3) of lambda_i(x, y) = A x + B y + C and the top-left flags (T, 3).
+def barycentric_coefficients(xy: np.ndarray, area2: np.ndarray) -> np.ndarray:
+    """Coefficients (T, 3, 3) of lambda_i(x, y) = A x + B y + C, the barycentric weights as
+    affine functions of the screen position (for the texcoords' screen derivatives; coverage
+    is decided on edge_canonical instead).
 
     Edge i is opposite vertex i (v1->v2, v2->v0, v0->v1).  Triangles arrive with area2 < 0
     (front-facing order; back faces drawn two-sided are reordered by the caller)."""
-    nxt = [(1, 2), (2, 0), (0, 1)]
     coeff = np.empty((len(xy), 3, 3))
-    top_left = np.empty((len(xy), 3), dtype=bool)
-    for i, (j, k) in enumerate(nxt):
+    for i, (j, k) in enumerate([(1, 2), (2, 0), (0, 1)]):
         pa, pb = xy[:, j], xy[:, k]
         # lambda_i = edge(pa, pb, p) / area2, edge = (pb - pa) x (p - pa)
         coeff[:, i, 0] = -(pb[:, 1] - pa[:, 1]) / area2
         coeff[:, i, 1] = (pb[:, 0] - pa[:, 0]) / area2
         coeff[:, i, 2] = ((pb[:, 1] - pa[:, 1]) * pa[:, 0] - (pb[:, 0] - pa[:, 0]) * pa[:, 1]) / area2
-        dy, dx = pb[:, 1] - pa[:, 1], pb[:, 0] - pa[:, 0]
-        # y down, vertices counter-clockwise as seen on screen: a left edge runs down the
-        # screen (dy > 0) and a top edge runs horizontally to the left (dy == 0, dx < 0).
-        top_left[:, i] = (dy > 0) | ((dy == 0) & (dx < 0))
-    return coeff, top_left
+    return coeff
 
 
 def edge_canonical(xy: np.ndarray) -> np.ndarray:
@@ -80,6 +76,15 @@ def edge_canonical(xy: np.ndarray) -> np.ndarray:
     return out
 
 
+def top_left_edges(edges: np.ndarray) -> np.ndarray:
+    """(T, 3) the top-left flags of the canonical edges.  The edge as the triangle runs it is
+    (pb - pa) = -sign (dx, dy); with y down and the corners counter-clockwise as seen on screen,
+    a left edge runs down the screen (dy > 0) and a top edge horizontally to the left (dy == 0,
+    dx < 0)."""
+    dx, dy = -edges[:, :, 4] * edges[:, :, 2], -edges[:, :, 4] * edges[:, :, 3]
+    return (dy > 0) | ((dy == 0) & (dx < 0))
+
+
 def rasterize(xy, z, inv_w, width: int, height: int):
     """Yield Fragments for triangles already clipped to w > 0 and ordered front-facing.
 
@@ -95,8 +100,8 @@ def rasterize(xy, z, inv_w, width: int, height: int):
     lo = np.clip(np.ceil(xy.min(axis=1) - 0.5), 0, [width, height]).astype(np.int64)
     hi = np.clip(np.floor(xy.max(axis=1) - 0.5), -1, [width - 1, height - 1]).astype(np.int64)
     rows = np.maximum(hi[:, 1] - lo[:, 1] + 1, 0) * (hi[:, 0] >= lo[:, 0])
-    _, top_left = edge_setup(xy, area2)
     edges = edge_canonical(xy)
+    top_left = top_left_edges(edges)
     # one entry per (triangle, row): the row's candidate columns [x0, x1]
     r_tri = np.repeat(np.arange(len(xy)), rows)
     r_y = lo[r_tri, 1] + np.arange(int(rows.sum())) - np.repeat(np.cumsum(rows) - rows, rows)
