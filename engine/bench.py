@@ -30,14 +30,15 @@ def _orbit(camera, degrees: float) -> None:
 
 
 def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None,
-          lod: bool = True, orbit_deg: float = 0.0) -> dict:
+          lod: bool = True, orbit_deg: float = 0.0, shading: str = "phong",
+          texture_filter: str = "trilinear") -> dict:
     from engine.ecs.scene import load_scene
 
     start = load_start if load_start is not None else time.perf_counter()
     scene = load_scene(scene_path, assets=assets)
     width, height = size or scene.window
     scene.aspect = width / height
-    options = RenderOptions(lod=lod)
+    options = RenderOptions(lod=lod, shading=shading, texture_filter=texture_filter)
     target = None
     rows = []
     first = None

@@ -140,7 +140,8 @@ def cmd_render(args) -> int:
 
     options = RenderOptions(polygon=args.polygon, axes=not args.no_axes, curves=not args.no_curves,
                             bounds=args.bounds, normals=args.normals,
-                            cull_back=not args.no_cull, lod=not args.no_lod)
+                            cull_back=not args.no_cull, lod=not args.no_lod,
+                            shading=args.shading, texture_filter=args.texture_filter)
     scene, _, _ = _load(args)
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
@@ -189,8 +190,10 @@ def cmd_run(args) -> int:
         import pyglet
 
         pyglet.options["debug_gl"] = False
+        from engine.core.frame import RenderOptions
         from engine.window import run
-        run(scene, name, quit_after=args.quit_after)
+        run(scene, name, quit_after=args.quit_after,
+            options=RenderOptions(shading=args.shading, texture_filter=args.texture_filter))
     except Exception as exc:  # noqa: BLE001 - no display, no GL: say so in one line
         if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException") or \
                 "display" in str(exc).lower():
@@ -217,7 +220,8 @@ def cmd_bench(args) -> int:
 
     start = time.perf_counter()
     result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start,
-                   lod=not args.no_lod, orbit_deg=args.orbit)
+                   lod=not args.no_lod, orbit_deg=args.orbit, shading=args.shading,
+                   texture_filter=args.texture_filter)
     print(report(result, args.json))
     return 0
 
@@ -236,6 +240,19 @@ def _scene_arguments(parser: argparse.ArgumentParser, optional: bool = False) ->
     parser.add_argument("--assets", type=Path, action="append", default=[], metavar="DIR",
                         help="another folder to look for models and textures in (repeatable)")
     parser.add_argument("--strict", action="store_true", help="treat warnings as errors")
+
+
+def _look_arguments(parser: argparse.ArgumentParser) -> None:
+    from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS
+
+    parser.add_argument("--shading", choices=SHADING_MODES, default="phong",
+                        help="phong: light every pixel (default); gouraud: light the vertices "
+                             "and interpolate, as the fixed-function pipeline of the teacher's "
+                             "screenshots")
+    parser.add_argument("--texture-filter", choices=TEXTURE_FILTERS, default="trilinear",
+                        help="texture minification: trilinear mipmaps (default), bilinear on "
+                             "the full-size image only (unmipmapped, the teacher's look) or "
+                             "nearest texel")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -275,6 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--normals", action="store_true", help="show vertex normals")
     render.add_argument("--no-lod", action="store_true",
                         help="always draw full meshes (no coarser levels of detail)")
+    _look_arguments(render)
     render.set_defaults(run=cmd_render)
     from engine.window import HELP
 
@@ -286,6 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
     run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
                      help="close the window after this long (demos, smoke tests)")
+    _look_arguments(run)
     run.set_defaults(run=cmd_run)
     bench = commands.add_parser("bench", help="frame-time statistics of a scene (table or --json)")
     _scene_arguments(bench, optional=True)  # not with --report
@@ -294,6 +313,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--size", type=_size, default=None, metavar="WxH")
     bench.add_argument("--json", action="store_true", help="one JSON object instead of a table")
     bench.add_argument("--no-lod", action="store_true", help="always draw full meshes")
+    _look_arguments(bench)
     bench.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
                        help="turn the camera DEG degrees about its lookAt point every frame "
                             "(a moving view: nothing cached per view survives)")

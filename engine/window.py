@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 
-from engine.core.frame import RenderOptions
+from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS, RenderOptions
 from engine.ecs.cameras import Inputs, controller_for
 from engine.render.offscreen import render_frame, save_image
 
@@ -23,10 +23,15 @@ HELP = """\
 arrows  orbit / look        [ /  zoom in / out        W A S D  move    Space Shift  up / down
 mouse   drag to orbit, wheel to zoom, click to pick an object
 F fill/wireframe   C back-face culling   X axes   L curves   B bounding spheres   N normals
-O levels of detail on/off
+O levels of detail on/off   G Phong/Gouraud shading   T texture filter (trilinear/bilinear/nearest)
 P pause   , .  slower / faster time   U  HUD on/off   F1 or H  this help   F12 screenshot"""
 
 _TIME_SCALES = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
+
+
+def _next(choices: tuple, current):
+    """The choice after ``current``, round the end: a key that cycles a mode."""
+    return choices[(choices.index(current) + 1) % len(choices)]
 
 
 def _key_names():
@@ -45,7 +50,7 @@ def make_window_class():
 
     class SceneWindow(pyglet.window.Window):
         def __init__(self, scene, backend: str = "gl", visible: bool = True,
-                     screenshots: Path | None = None):
+                     screenshots: Path | None = None, options: RenderOptions | None = None):
             width, height = scene.window
             super().__init__(width=width, height=height, resizable=True, visible=visible,
                              caption=f"{scene.path} (F1: help)")
@@ -59,7 +64,7 @@ def make_window_class():
 
                 self.switch_to()
                 self.ctx = moderngl.create_context()
-            self.options = RenderOptions()
+            self.options = options or RenderOptions()
             self.controller = controller_for(scene.camera)
             self.held: set[str] = set()
             self.drag, self.wheel = [0.0, 0.0], 0.0
@@ -103,6 +108,9 @@ def make_window_class():
                        key.B: lambda: setattr(o, "bounds", not o.bounds),
                        key.N: lambda: setattr(o, "normals", not o.normals),
                        key.O: lambda: setattr(o, "lod", not o.lod),
+                       key.G: lambda: setattr(o, "shading", _next(SHADING_MODES, o.shading)),
+                       key.T: lambda: setattr(o, "texture_filter",
+                                              _next(TEXTURE_FILTERS, o.texture_filter)),
                        key.P: lambda: setattr(self, "paused", not self.paused),
                        key.COMMA: lambda: setattr(self, "scale_index", max(0, self.scale_index - 1)),
                        key.PERIOD: lambda: setattr(self, "scale_index",
@@ -178,6 +186,9 @@ def make_window_class():
             lines = [f"FPS {self.fps:.0f}   {s.drawn_models}/{s.total_models} entities drawn   "
                      f"backend {self._backend.name if self._backend else self.backend_name}   "
                      f"t = {self.t:.1f} s x{self.time_scale:g}{'  (paused)' if self.paused else ''}"]
+            o = self.options
+            if (o.shading, o.texture_filter) != ("phong", "trilinear"):  # G / T changed them
+                lines.append(f"{o.shading} shading, {o.texture_filter} textures")
             if self.picked:
                 lines.append(f"selected: {self.picked}")
             return "\n".join(lines)
@@ -192,11 +203,13 @@ def make_window_class():
     return SceneWindow
 
 
-def run(scene, backend: str = "gl", quit_after: float | None = None) -> None:
-    """Open the window and run until it is closed (or for ``quit_after`` seconds)."""
+def run(scene, backend: str = "gl", quit_after: float | None = None,
+        options: RenderOptions | None = None) -> None:
+    """Open the window and run until it is closed (or for ``quit_after`` seconds), starting
+    with ``options`` (the keys toggle them)."""
     import pyglet
 
-    window = make_window_class()(scene, backend)
+    window = make_window_class()(scene, backend, options=options)
     pyglet.clock.schedule_interval(window.step, 1 / 120)
     if quit_after is not None:
         pyglet.clock.schedule_once(lambda dt: window.close(), quit_after)

@@ -63,6 +63,8 @@ def test_animation_frames(scene_file, tmp_path, capsys):
     (["--backend", "nope"], "unknown backend 'nope'"),
     (["--frames", "0"], "expected a whole number >= 1"),
     (["--frames", "2", "-o", "x.mp4"], "an animation is written as .gif"),
+    (["--shading", "flat"], "--shading: invalid choice: 'flat'"),
+    (["--texture-filter", "cubic"], "invalid choice: 'cubic'"),
 ])
 def test_bad_render_arguments(scene_file, tmp_path, capsys, monkeypatch, argv, message):
     monkeypatch.chdir(tmp_path)

@@ -14,6 +14,7 @@ import pytest
 from PIL import Image
 
 from engine.ecs import load_scene
+from engine.core.frame import RenderOptions
 from engine.render import metrics
 from engine.render.offscreen import render
 from engine.render.reference import regenerate_scene
@@ -25,10 +26,13 @@ TEACHER_BOUNDS = {
     "test_3_2": (3.0, 1.0),
     "test_4_1": (1.0, None), "test_4_2": (1.0, None), "test_4_3": (1.0, None),
     "test_4_4": (1.5, None), "test_4_5": (2.5, None),
-    # Not yet the issue's 10: the teacher's textured scene maps the plane and the teapot
-    # differently (see the issue notes); this bound guards what is reached.
-    "test_4_6": (14.0, None),
+    "test_4_6": (10.0, None),
 }
+#: The teacher's fixed-function look: Gouraud shading, unmipmapped (GL_LINEAR) textures.
+TEACHER_LOOK = RenderOptions(shading="gouraud", texture_filter="bilinear")
+#: Per-pixel Phong with trilinear mipmaps (the defaults) on 4_6: the teacher's aliased grass
+#: and teapot cannot be matched by filtered textures (docs/REFERENCES.md); this guards 11.3.
+DEFAULT_LOOK_4_6 = 12.0
 
 
 def _paths(shared, name):
@@ -49,17 +53,27 @@ def _backends():
     return ["soft"] + (["gl"] if backend_class("gl").availability()[0] else [])
 
 
+def _cases():
+    """(scene, look): every scene with the default look, phase 4 with the teacher's too."""
+    return [(name, look) for name in sorted(TEACHER_BOUNDS)
+            for look in (("default", "teacher") if name.startswith("test_4") else ("default",))]
+
+
 @pytest.mark.parametrize("backend", _backends())
-@pytest.mark.parametrize("name", sorted(TEACHER_BOUNDS))
-def test_teacher_reference(shared, scratch, name, backend):
+@pytest.mark.parametrize("name, look", _cases())
+def test_teacher_reference(shared, scratch, name, look, backend):
     xml, png, ref_name = _paths(shared, name)
     reference, valid = metrics.load_reference(png, ref_name, return_valid=True)
     mask = metrics.corner_mask(*reference.shape[:2]) & valid
     scene = load_scene(regenerate_scene(xml, scratch, shared / "seed-tests" / "models"))
-    image = render(scene, 0.0, backend=backend)
+    image = render(scene, 0.0, backend=backend,
+                   options=TEACHER_LOOK if look == "teacher" else None)
     figures = metrics.compare(image, reference, mask)
     max_mae, max_chamfer = TEACHER_BOUNDS[name]
-    print(f"{name} ({backend}): MAE {figures['mae']:.2f}, chamfer {figures['chamfer']:.2f}")
+    if name == "test_4_6" and look == "default":
+        max_mae = DEFAULT_LOOK_4_6
+    print(f"{name} ({backend}, {look} look): MAE {figures['mae']:.2f}, "
+          f"chamfer {figures['chamfer']:.2f}")
     assert figures["mae"] <= max_mae
     if max_chamfer is not None:
         assert figures["chamfer"] <= max_chamfer

@@ -106,6 +106,32 @@ def test_click_picks_the_object_under_the_cursor(window_class, scene, backend):
         win.close()
 
 
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_g_and_t_switch_shading_and_texture_filter(window_class, scene, backend):
+    """G: Phong <-> Gouraud, the picture changes (the ball's 8 stacks light differently per
+    vertex) and the HUD says so; T cycles the texture filter back to where it started."""
+    key = keys()
+    win = open_window(window_class, scene, backend, visible=False)
+    try:
+        win.paused = True
+        win.dispatch_event("on_draw")
+        phong = win._backend.read_color().copy()
+        win.dispatch_event("on_key_press", key.G, 0)
+        assert win.options.shading == "gouraud" and "gouraud shading" in win.hud_text()
+        win.dispatch_event("on_draw")
+        gouraud = win._backend.read_color()
+        assert np.abs(phong.astype(int) - gouraud).max() >= 5  # 0 if G did nothing
+        win.dispatch_event("on_key_press", key.G, 0)
+        assert win.options.shading == "phong" and "shading" not in win.hud_text()
+        seen = []
+        for _ in range(3):
+            win.dispatch_event("on_key_press", key.T, 0)
+            seen.append(win.options.texture_filter)
+        assert seen == ["bilinear", "nearest", "trilinear"]
+    finally:
+        win.close()
+
+
 def test_drag_orbits_and_wheel_zooms(window_class, scene):
     win = open_window(window_class, scene, "gl", visible=False)
     try:

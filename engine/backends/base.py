@@ -9,7 +9,9 @@ with reversed Z (engine.core.depth: depth 1 at the near plane, 0 at the far plan
 nothing is drawn, float32, greater-or-equal passing), pixel centres at +0.5, colours
 float in [0, 1] inside and clamped on the final write, counter-clockwise front faces.  The
 lighting equations are those of SEED_FEATURES.md section 4.6, written once per backend
-(soft/shading.py, gl/shaders.py) and held together by the gl-vs-soft image tests.
+(soft/shading.py, gl/shaders.py) and held together by the gl-vs-soft image tests, evaluated per
+fragment or, with ``FrameData.shading == "gouraud"``, per vertex; ``FrameData.texture_filter``
+names the texture minification.  A backend that has only one of each may ignore both.
 """
 
 from __future__ import annotations

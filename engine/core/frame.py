@@ -23,6 +23,13 @@ import numpy as np
 from engine.core.depth import REVERSED_Z, depth_projection
 
 POLYGON_MODES = ("auto", "fill", "line")
+#: "phong" lights every fragment (SEED_FEATURES.md 4.6, the original engine's shaders);
+#: "gouraud" lights the vertices and interpolates the colours, as the fixed-function pipeline
+#: that made the teacher's phase-4 screenshots.
+SHADING_MODES = ("phong", "gouraud")
+#: Texture minification: GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR (level 0 only: the teacher's
+#: unmipmapped look) or GL_NEAREST (magnification follows: nearest for "nearest", else linear).
+TEXTURE_FILTERS = ("trilinear", "bilinear", "nearest")
 #: A coarser level of detail is drawn when its geometric error covers at most this many pixels.
 LOD_PIXELS = 0.5
 #: Colour of the bounding-sphere overlay.
@@ -49,10 +56,15 @@ class RenderOptions:
     bounds: bool = False
     normals: bool = False
     lod: bool = True             # coarser meshes where the difference is under LOD_PIXELS
+    shading: str = "phong"       # SHADING_MODES
+    texture_filter: str = "trilinear"  # TEXTURE_FILTERS
 
     def __post_init__(self):
-        if self.polygon not in POLYGON_MODES:
-            raise ValueError(f"polygon must be one of {POLYGON_MODES}, got {self.polygon!r}")
+        for name, allowed in (("polygon", POLYGON_MODES), ("shading", SHADING_MODES),
+                              ("texture_filter", TEXTURE_FILTERS)):
+            value = getattr(self, name)
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
 
 
 @dataclass(slots=True)
@@ -168,6 +180,8 @@ class FrameData:
     cull_back: bool = True
     clear_color: tuple = (0.0, 0.0, 0.0)
     bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    shading: str = "phong"            # RenderOptions.shading
+    texture_filter: str = "trilinear"  # RenderOptions.texture_filter
 
     @property
     def clip_from_world(self) -> np.ndarray:

@@ -211,4 +211,5 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         lights=lights, batches=batches,
         overlays=tuple(o for o in overlays if len(o.colors)),
         filled=filled, lit=filled, cull_back=options.cull_back, bounds=bounds,
+        shading=options.shading, texture_filter=options.texture_filter,
     )

@@ -6,6 +6,17 @@ The screenshots were taken with models made that way, so the faithful comparison
 every model with our generator into a scratch copy of the folder layout (the XML files copied,
 the textures linked) and renders from there.  (The original program's own model files in
 seed-tests/models triangulate box faces along the other diagonal, which shows in wireframe.)
+
+The teacher's own generator was not shipped, and it differs from the original's in two texture
+conventions, which only the textured scene (4_6) shows.  Fitted on 4_6.png (the high-pass error
+over each object's pixels, every swap and flip of the two coordinates tried; a sharp optimum
+each time, see docs/REFERENCES.md):
+
+* plane: ``(s, t) = (x/L + 1/2, 1/2 - z/L)`` (the original's is ``(z/L + 1/2, x/L + 1/2)``);
+* Bezier patch: ``(s, t) = (1 - v, 1 - u)`` per patch (the original's is ``(u, v)``).
+
+The box, sphere and cone are the original's.  ``teacher_texcoords=True`` (the default) writes
+the plane and patch models with the teacher's; geometry is untouched.
 """
 
 from __future__ import annotations
@@ -15,7 +26,12 @@ import re
 import shutil
 from pathlib import Path
 
+import numpy as np
+
+from engine.io.atomic import atomic_output
+from engine.io.obj_write import iter_3d
 from generator.cli import generate
+from generator.params import parse_arguments
 from generator.registry import default_registry
 
 _COMMAND = re.compile(r"<!--\s*generator\s+([^>]*?)\s*-->")
@@ -26,10 +42,31 @@ def generator_commands(xml_text: str) -> list[list[str]]:
     return [m.group(1).split() for m in _COMMAND.finditer(xml_text)]
 
 
-def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path) -> Path:
+def teacher_texcoords(name: str, mesh):
+    """``mesh`` with the teacher's texture coordinates for primitive ``name`` (see the module
+    docstring), in place; other primitives are returned as they are."""
+    if mesh.texcoords is None:
+        return mesh
+    if name == "plane":
+        p = mesh.positions
+        lo, span = p.min(axis=0), np.ptp(p, axis=0)
+        span[span == 0] = 1.0
+        mesh.texcoords = np.stack([(p[:, 0] - lo[0]) / span[0],
+                                   1.0 - (p[:, 2] - lo[2]) / span[2]], axis=1)
+    elif name == "patch":
+        uv = mesh.texcoords
+        mesh.texcoords = np.stack([1.0 - uv[:, 1], 1.0 - uv[:, 0]], axis=1)
+    return mesh
+
+
+def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path,
+                     teacher_uv: bool = True) -> Path:
     """Copy ``scene`` into ``scratch/scenes/<phase>/``, generate its models into
-    ``scratch/models`` with our generator, link ``scratch/textures`` to the scene's textures,
-    and return the copy's path.  ``patch_folder`` holds the .patch files the commands name."""
+    ``scratch/models`` with our generator (with the teacher's plane and patch texture
+    coordinates unless ``teacher_uv`` is False), link ``scratch/textures`` to the scene's
+    textures, and return the copy's path.  ``patch_folder`` holds the .patch files the
+    commands name.  ``scratch`` should be used with one ``teacher_uv`` only: models already
+    there are kept."""
     scene = Path(scene)
     phase_dir = scratch / "scenes" / scene.parent.name
     phase_dir.mkdir(parents=True, exist_ok=True)
@@ -50,6 +87,16 @@ def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path) -> Path:
             args.insert(0, output.split("_", 1)[0])
         if args[0] == "patch":
             args[1] = str(patch_folder / Path(args[1]).name)
-        if not (models / output).exists():
-            generate(registry, args[0], [*args[1:], str(models / output)])
+        target_model = models / output
+        if target_model.exists():
+            continue
+        if teacher_uv and args[0] in ("plane", "patch"):
+            prim = registry.get(args[0])
+            mesh = teacher_texcoords(args[0], prim.generate(
+                **parse_arguments(args[0], prim.params, args[1:])))
+            with atomic_output(target_model) as out:
+                for block in iter_3d(mesh, " ".join(args) + " (teacher texcoords)"):
+                    out.write(block)
+        else:
+            generate(registry, args[0], [*args[1:], str(target_model)])
     return target

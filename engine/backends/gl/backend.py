@@ -134,17 +134,28 @@ class GLBackend(Backend):
                               np.ascontiguousarray(image, dtype=np.uint8))
             tex.build_mipmaps()
             tex.repeat_x = tex.repeat_y = True
-            import moderngl
-
-            tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             self.textures.append(tex)
+        self._filters = [None] * len(self.textures)
 
-    def _program(self, kind: str, lights: int = 0, textured: bool = False):
-        key = (kind, lights, textured)
+    def _filter(self, handle: int, name: str) -> None:
+        """Set texture ``handle``'s filters for RenderOptions.texture_filter (when it changes)."""
+        import moderngl
+
+        if self._filters[handle] != name:
+            self.textures[handle].filter = {
+                "trilinear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
+                "bilinear": (moderngl.LINEAR, moderngl.LINEAR),
+                "nearest": (moderngl.NEAREST, moderngl.NEAREST)}[name]
+            self._filters[handle] = name
+
+    def _program(self, kind: str, lights: int = 0, textured: bool = False,
+                 gouraud: bool = False):
+        key = (kind, lights, textured, gouraud)
         if key not in self._programs:
             if kind == "shaded":
-                src = shaders.SHADED_FRAGMENT % {"lights": lights, "textured": int(textured)}
-                prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX, fragment_shader=src)
+                defines = {"lights": lights, "textured": int(textured), "gouraud": int(gouraud)}
+                prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX % defines,
+                                        fragment_shader=shaders.SHADED_FRAGMENT % defines)
             elif kind == "bounds":
                 prog = self.ctx.program(vertex_shader=shaders.BOUNDS_VERTEX,
                                         fragment_shader=shaders.BOUNDS_FRAGMENT)
@@ -202,7 +213,8 @@ class GLBackend(Backend):
             ibuf = ctx.buffer(inst.tobytes())
             if frame.filled:
                 textured = batch.texture >= 0
-                prog = self._program("shaded", len(lights), textured)
+                prog = self._program("shaded", len(lights), textured,
+                                     frame.shading == "gouraud")
                 prog["view_projection"].write(vp.T.tobytes())
                 if len(lights):
                     prog["light_kind"].write(lights.kind.astype("i4").tobytes())
@@ -210,6 +222,7 @@ class GLBackend(Backend):
                     prog["light_direction"].write(lights.direction.astype("f4").tobytes())
                     prog["light_cos_cutoff"].write(lights.cos_cutoff.astype("f4").tobytes())
                 if textured:
+                    self._filter(batch.texture, frame.texture_filter)
                     self.textures[batch.texture].use(0)
                     prog["tex"].value = 0
             else:

@@ -2,11 +2,55 @@
 
 Positions arrive relative to the camera (the model matrices are made camera-relative in float64
 before the float32 upload), so the eye is at the origin in these shaders and lights are given
-relative to it too.  Normals use the cofactor matrix (finite for singular models).
+relative to it too.  Normals use the cofactor matrix (finite for singular models).  The
+shaded program is built per (lights, textured, gouraud): Phong lights each fragment, Gouraud
+each vertex (with the same function) and interpolates the colours.
 """
 
-SHADED_VERTEX = """
+#: The lighting of engine/backends/soft/shading.py ``light_terms``, shared by the fragment
+#: shader (Phong) and the vertex shader (Gouraud).
+_LIGHTING = """
+#if NUM_LIGHTS > 0
+uniform int light_kind[NUM_LIGHTS];        // 0 directional, 1 point, 2 spot
+uniform vec3 light_position[NUM_LIGHTS];   // relative to the camera
+uniform vec3 light_direction[NUM_LIGHTS];  // unit; towards the light for directional
+uniform float light_cos_cutoff[NUM_LIGHTS];
+#endif
+vec3 unit(vec3 v) { float l = length(v); return l > 0.0 ? v / l : vec3(0.0); }
+// (Ka + Ke + sum D) into lit and sum S into spec, at p (relative to the eye) with normal nrm
+void light_terms(vec3 p, vec3 nrm, vec3 kd, vec3 ka, vec3 ks, vec3 ke, float shininess,
+                 out vec3 lit, out vec3 spec) {
+    vec3 lambert = vec3(0.0);
+    spec = vec3(0.0);
+#if NUM_LIGHTS > 0
+    vec3 n = unit(nrm);
+    vec3 v = unit(-p);
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 l = light_kind[i] == 0 ? light_direction[i] : unit(light_position[i] - p);
+        float ndl = dot(n, l);
+        bool on = ndl > 0.0;
+        if (light_kind[i] == 2) on = on && dot(l, -light_direction[i]) > light_cos_cutoff[i];
+        if (on) {
+            lambert += vec3(ndl);
+            if (shininess > 0.0) {
+                vec3 r = 2.0 * ndl * n - l;
+                spec += ks * pow(max(dot(v, r), 0.0), shininess);
+            }
+        }
+    }
+#endif
+    lit = ka + ke + kd * lambert;
+}
+"""
+
+_SHADED_HEADER = """
 #version 330
+#define NUM_LIGHTS %(lights)d
+#define TEXTURED %(textured)d
+#define GOURAUD %(gouraud)d
+"""
+
+SHADED_VERTEX = _SHADED_HEADER + _LIGHTING + """
 in vec3 in_position;
 in vec3 in_normal;
 in vec2 in_uv;
@@ -16,64 +60,61 @@ in vec3 k_diffuse; in vec3 k_ambient; in vec3 k_specular; in vec3 k_emissive;
 in float k_shininess;
 in uint entity;
 uniform mat4 view_projection;   // camera-relative: the view's rotation only
-out vec3 v_pos; out vec3 v_normal; out vec2 v_uv;
+out vec2 v_uv;
+flat out uint v_entity;
+#if GOURAUD
+out vec3 v_lit; out vec3 v_spec;   // clamped vertex colours, as fixed-function lighting
+#else
+out vec3 v_pos; out vec3 v_normal;
 flat out vec3 v_kd; flat out vec3 v_ka; flat out vec3 v_ks; flat out vec3 v_ke;
-flat out float v_shininess; flat out uint v_entity;
+flat out float v_shininess;
+#endif
 void main() {
     mat4 model = mat4(m_col0, m_col1, m_col2, m_col3);
     vec4 world = model * vec4(in_position, 1.0);
     gl_Position = view_projection * world;
-    v_pos = world.xyz;
-    v_normal = mat3(n_col0, n_col1, n_col2) * in_normal;
+    vec3 normal = mat3(n_col0, n_col1, n_col2) * in_normal;
     v_uv = in_uv;
+    v_entity = entity;
+#if GOURAUD
+    vec3 lit, spec;
+    light_terms(world.xyz, normal, k_diffuse, k_ambient, k_specular, k_emissive, k_shininess,
+                lit, spec);
+    v_lit = clamp(lit, 0.0, 1.0);
+    v_spec = clamp(spec, 0.0, 1.0);
+#else
+    v_pos = world.xyz;
+    v_normal = normal;
     v_kd = k_diffuse; v_ka = k_ambient; v_ks = k_specular; v_ke = k_emissive;
-    v_shininess = k_shininess; v_entity = entity;
+    v_shininess = k_shininess;
+#endif
 }
 """
 
-SHADED_FRAGMENT = """
-#version 330
-#define NUM_LIGHTS %(lights)d
-#define TEXTURED %(textured)d
-in vec3 v_pos; in vec3 v_normal; in vec2 v_uv;
+SHADED_FRAGMENT = _SHADED_HEADER + _LIGHTING + """
+in vec2 v_uv;
+flat in uint v_entity;
+#if GOURAUD
+in vec3 v_lit; in vec3 v_spec;
+#else
+in vec3 v_pos; in vec3 v_normal;
 flat in vec3 v_kd; flat in vec3 v_ka; flat in vec3 v_ks; flat in vec3 v_ke;
-flat in float v_shininess; flat in uint v_entity;
-#if NUM_LIGHTS > 0
-uniform int light_kind[NUM_LIGHTS];        // 0 directional, 1 point, 2 spot
-uniform vec3 light_position[NUM_LIGHTS];   // relative to the camera
-uniform vec3 light_direction[NUM_LIGHTS];  // unit; towards the light for directional
-uniform float light_cos_cutoff[NUM_LIGHTS];
+flat in float v_shininess;
 #endif
 uniform sampler2D tex;
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out uint out_entity;
-vec3 unit(vec3 v) { float l = length(v); return l > 0.0 ? v / l : vec3(0.0); }
 void main() {
-    vec3 base = v_ka + v_ke;
-    vec3 lambert = vec3(0.0);
-    vec3 specular = vec3(0.0);
-#if NUM_LIGHTS > 0
-    vec3 n = unit(v_normal);
-    vec3 v = unit(-v_pos);
-    for (int i = 0; i < NUM_LIGHTS; ++i) {
-        vec3 l = light_kind[i] == 0 ? light_direction[i] : unit(light_position[i] - v_pos);
-        float ndl = dot(n, l);
-        bool on = ndl > 0.0;
-        if (light_kind[i] == 2) on = on && dot(l, -light_direction[i]) > light_cos_cutoff[i];
-        if (on) {
-            lambert += vec3(ndl);
-            if (v_shininess > 0.0) {
-                vec3 r = 2.0 * ndl * n - l;
-                specular += v_ks * pow(max(dot(v, r), 0.0), v_shininess);
-            }
-        }
-    }
-#endif
-    vec3 diffuse = v_kd * lambert;
-#if TEXTURED
-    vec3 color = texture(tex, v_uv).rgb * (base + diffuse) + specular;
+    vec3 lit, spec;
+#if GOURAUD
+    lit = v_lit; spec = v_spec;
 #else
-    vec3 color = base + diffuse + specular;
+    light_terms(v_pos, v_normal, v_kd, v_ka, v_ks, v_ke, v_shininess, lit, spec);
+#endif
+#if TEXTURED
+    vec3 color = texture(tex, v_uv).rgb * lit + spec;
+#else
+    vec3 color = lit + spec;
 #endif
     out_color = vec4(color, 1.0);
     out_entity = v_entity;

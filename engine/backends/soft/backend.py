@@ -17,7 +17,7 @@ from engine.backends.soft.clip import clip_near, clip_segments
 from engine.backends.soft.raster import (
     barycentric_coefficients, rasterize, rasterize_lines, screen_area2,
 )
-from engine.backends.soft.shading import shade
+from engine.backends.soft.shading import combine, shade, vertex_colors
 from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix
 from engine.core.transforms import cofactor3
@@ -29,7 +29,8 @@ TRIANGLES_PER_CHUNK = 1 << 17
 WIRE_COLOR = (1.0, 1.0, 1.0)
 #: Pixels shaded per block.
 SHADE_BLOCK = 1 << 16
-# varyings per corner: world position (3), normal (3), texcoord (2)
+# varyings per corner: position relative to the eye (3), normal (3), texcoord (2); Gouraud
+# shading puts the vertex's lit colour and specular in the first two slots instead
 _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
 
 
@@ -52,6 +53,14 @@ class SoftBackend(Backend):
 
     def draw(self, frame: FrameData) -> None:
         w, h = self.width, self.height
+        # lights relative to the camera (vertex and fragment positions are): the eye is at 0
+        lights = frame.lights
+        self._lights = lights if not len(lights) else LightData(
+            lights.kind, lights.position - frame.camera_position, lights.direction,
+            lights.cos_cutoff)
+        self._gouraud = frame.filled and frame.shading == "gouraud"
+        self._mipmapped = frame.texture_filter == "trilinear"
+        self._nearest = frame.texture_filter == "nearest"
         self._clear(frame)
         # camera-relative like the gl backend: clip = P R (p - eye), the translation taken out
         # in float64 per instance, so far from the origin nothing large is ever multiplied
@@ -116,7 +125,8 @@ class SoftBackend(Backend):
         # visibility buffer: what is nearest in each pixel, shaded once at the end.  float32 at
         # this raster boundary; positions relative to the camera, so large worlds keep precision.
         self.g_attr = np.zeros((n, 8), dtype=np.float32)
-        textured = any(b.texture >= 0 for b in frame.batches)  # a mip level only when sampled
+        # a mip level only when textures are sampled through their mipmaps
+        textured = self._mipmapped and any(b.texture >= 0 for b in frame.batches)
         self.g_lod = np.zeros(n if textured else 0, dtype=np.float32)
         # per pixel: the winning instance as a row of the frame's material table, and texture
         self.g_material = np.zeros(n, dtype=np.int32)
@@ -142,6 +152,12 @@ class SoftBackend(Backend):
         var[..., _POS] = rel
         if mesh.normals is not None:
             var[..., _NRM] = np.einsum("nij,vj->nvi", cofactor3(m[:, :3, :3]), mesh.normals)
+        if self._gouraud:  # light the vertices; their colours take the position/normal slots
+            flat = var.reshape(-1, 8)
+            lit, specular = vertex_colors(flat[:, _POS], flat[:, _NRM],
+                                          np.repeat(batch.materials[lo:hi], v, axis=0),
+                                          np.zeros(3), self._lights)
+            flat[:, _POS], flat[:, _NRM] = lit, specular
         if mesh.texcoords is not None:
             var[..., _UV] = mesh.texcoords
         f = mesh.indices
@@ -152,7 +168,8 @@ class SoftBackend(Backend):
     def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
         from engine.backends.soft.texture import lod_from_derivatives
 
-        grads = _uv_gradients(xy, inv_w, attrs[:, :, _UV]) if batch.texture >= 0 else None
+        grads = (_uv_gradients(xy, inv_w, attrs[:, :, _UV])
+                 if batch.texture >= 0 and self._mipmapped else None)
         for frag in rasterize(xy, z, inv_w, self.width, self.height):
             ok = (frag.depth >= 0) & (frag.depth <= 1)  # beyond the far plane: dropped
             if ok.all():
@@ -192,23 +209,23 @@ class SoftBackend(Backend):
 
         An untextured pixel is the textured formula with a white texel:
         tex (Ka + Ke + sum D) + sum S = Ka + Ke + sum D + sum S when tex = 1.  Positions are
-        relative to the camera, so the camera sits at the origin and the lights move with it."""
-        lights = frame.lights
-        if len(lights):
-            lights = LightData(lights.kind, lights.position - frame.camera_position,
-                               lights.direction, lights.cos_cutoff)
+        relative to the camera, so the camera sits at the origin and the lights move with it.
+        Gouraud pixels carry interpolated vertex colours instead: only the texture is applied."""
         covered = np.flatnonzero(self.g_covered)
         for start in range(0, len(covered), SHADE_BLOCK):
             px = covered[start:start + SHADE_BLOCK]
             attr = self.g_attr[px].astype(np.float64)
             tex = self._texels(px, attr[:, _UV])
-            rgb = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
-                        np.zeros(3), lights, tex)
+            if self._gouraud:
+                rgb = combine(attr[:, _POS], attr[:, _NRM], tex)
+            else:
+                rgb = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
+                            np.zeros(3), self._lights, tex)
             self.color[px] = _unorm(rgb)
 
     def _texels(self, px: np.ndarray, uv: np.ndarray):
         """Texture colours (P, 3) of pixels px (white where untextured), or None if none is."""
-        from engine.backends.soft.texture import sample
+        from engine.backends.soft.texture import sample, sample_nearest
 
         tex_ids = self.g_texture[px]
         if not (tex_ids >= 0).any():
@@ -217,7 +234,12 @@ class SoftBackend(Backend):
         for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
             sel = np.flatnonzero(tex_ids == handle)
             chain = self.textures[handle]
-            tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], self.g_lod[px[sel]])
+            if self._nearest:
+                tex[sel] = sample_nearest(chain, uv[sel, 0], uv[sel, 1])
+            elif self._mipmapped:
+                tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], self.g_lod[px[sel]])
+            else:  # GL_LINEAR on level 0
+                tex[sel] = sample(chain, uv[sel, 0], uv[sel, 1], 0.0)
         return tex
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:

@@ -14,7 +14,8 @@ and, with the ambient added once (global ambient 1, lights white, no attenuation
     textured:   tex.rgb (Ka + Ke + sum D) + sum S
 
 Values are not clamped here; the framebuffer write clamps to [0, 1].  With no lights only
-Ka + Ke is computed (no lighting work).
+Ka + Ke is computed (no lighting work).  Gouraud shading evaluates the same terms at the
+vertices instead (``vertex_colors``) and interpolates them.
 
     pos, normal : (P, 3) float64 · material : (P, 13) float64 · returns rgb (P, 3)
 """
@@ -27,12 +28,14 @@ from engine.core.frame import LightData
 from engine.core.normals import normalize
 
 
-def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.ndarray:
+def light_terms(pos, normal, material, camera, lights: LightData):
+    """(Ka + Ke + sum D, sum S), each (P, 3), or (Ka + Ke, None) without lights: the two parts
+    the textured formula keeps apart (the texture scales the first only)."""
     kd, ka, ks, ke = material[:, 0:3], material[:, 3:6], material[:, 6:9], material[:, 9:12]
     shininess = material[:, 12]
     base = ka + ke
     if not len(lights):
-        return base * tex_rgb if tex_rgb is not None else base.copy()
+        return base, None
     n, _ = normalize(normal, fallback=(0.0, 0.0, 0.0))
     v = None
     lambert = np.zeros(len(pos))      # sum over lights of max(N.L, 0): Kd is common to all
@@ -59,9 +62,28 @@ def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.
             vr = np.maximum(np.einsum("ij,ij->i", v, r), 0.0)
             power = np.where(spec_on, vr ** np.where(spec_on, shininess, 1.0), 0.0)
             specular += ks * power[:, None]
-    diffuse = kd * lambert[:, None]
+    return base + kd * lambert[:, None], specular
+
+
+def combine(lit, specular, tex_rgb=None) -> np.ndarray:
+    """tex.rgb lit + specular (a missing texture is white, a missing specular 0)."""
+    rgb = lit * tex_rgb if tex_rgb is not None else lit.copy()
+    if specular is not None:
+        rgb += specular
+    return rgb
+
+
+def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.ndarray:
+    """Per-fragment (Phong) shading: the formulas above at every pixel."""
+    return combine(*light_terms(pos, normal, material, camera, lights), tex_rgb)
+
+
+def vertex_colors(pos, normal, material, camera, lights: LightData):
+    """Gouraud's per-vertex half: (lit, specular) each clamped to [0, 1] like the
+    fixed-function pipeline's vertex colours, specular zeros where there is none.  The
+    rasterizer interpolates both and the fragment is ``combine(lit, specular, tex)``."""
+    lit, specular = light_terms(pos, normal, material, camera, lights)
+    np.clip(lit, 0.0, 1.0, out=lit)
     if specular is None:
-        specular = 0.0
-    if tex_rgb is not None:
-        return tex_rgb * (base + diffuse) + specular
-    return base + diffuse + specular
+        return lit, np.zeros_like(lit)
+    return lit, np.clip(specular, 0.0, 1.0, out=specular)

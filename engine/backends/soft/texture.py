@@ -312,6 +312,18 @@ def _sample_block(chain: MipChain, u, v, lod, out: np.ndarray) -> None:
     _bilinear(chain, fu, fv, d2, out, f, accumulate=True)
 
 
+def sample_nearest(chain: MipChain, u, v) -> np.ndarray:
+    """GL_NEAREST GL_REPEAT sample of level 0 at (u, v): the texel whose square holds the
+    point, exactly; (N, 3) float32.  NaN/inf count as 0."""
+    fu = _wrap_coord(_finite(u)).astype(np.float64)
+    fv = _wrap_coord(_finite(v)).astype(np.float64)
+    w, h = chain.width, chain.height
+    col = np.minimum((fu * w).astype(np.intp), w - 1) + 1  # + 1: the one-texel border
+    row = np.minimum((fv * h).astype(np.intp), h - 1) + 1
+    rgba = np.take(chain._texels, row * chain.pitches[0] + col + chain.offsets[0])
+    return rgba.view(np.uint8).reshape(-1, 4)[:, :3].astype(np.float32) * np.float32(1 / 255)
+
+
 def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width: int, height: int) -> np.ndarray:
     """GL's level of detail lambda (GL 4.5 §8.14.1) from the screen-space derivatives of the
     normalised texture coordinates (s, t) and the level-0 size; (N,) float32.
