@@ -3,16 +3,17 @@
     python benchmarks/bench_render.py [--quick]
 
 1. The teacher's test_4_6 (textured, two point lights) at 512x512: frame time, triangles/s,
-   shaded pixels/s.
+   shaded pixels/s, with the default look and with the teacher's (Gouraud, unmipmapped).
 2. Frame time against triangle count: the teapot at tessellation T = 10 ... 64, lit.
-3. Frame time against resolution: test_4_6 from 256x256 to 1920x1080, with peak memory.
+3. Frame time against resolution: test_4_6 from 256x256 to 1920x1080, with the peak memory of a
+   fresh process rendering that size (the whole `engine render` command, imports included).
 4. A scene without lights or textures (wireframe and filled) to show the work skipped.
 """
 
 from __future__ import annotations
 
 import argparse
-import resource
+import subprocess
 import sys
 import tempfile
 import time
@@ -63,6 +64,19 @@ def teapot_scene(folder: Path, t: int) -> Path:
     return path
 
 
+def render_peak_mb(size, folder: Path) -> float:
+    """Peak resident memory (MB) of a fresh ``engine render`` of test_4_6 at ``size`` (soft)."""
+    # VmHWM: this process's own high-water mark (ru_maxrss is inherited from the parent at fork)
+    code = ("import sys; from engine.cli import main; code = main(sys.argv[1:]); "
+            "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]; "
+            "print(int(hwm.split()[1]) / 1024); sys.exit(code)")
+    done = subprocess.run([sys.executable, "-c", code, "render", str(SCENE_4_6), "-o",
+                           str(folder / "peak.png"), "--backend", "soft", "--size",
+                           f"{size[0]}x{size[1]}"], capture_output=True, text=True, cwd=REPO,
+                          check=True)
+    return float(done.stdout.split()[-1])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true")
@@ -74,12 +88,16 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         scene = load_scene(regenerate_scene(SCENE_4_6, tmp, TEAPOT.parent))
-        ms, backend = frame_ms(scene, (512, 512), frames)
-        tris = triangles_drawn(scene)
-        pixels = int((backend.read_depth() < 1).sum())
         print("test_4_6 at 512x512 (soft)")
-        print(f"  frame {ms:.1f} ms (median of {frames}); {tris} triangles, {pixels} shaded pixels; "
-              f"{tris / ms * 1e3 / 1e6:.2f} M triangles/s, {pixels / ms * 1e3 / 1e6:.2f} M pixels/s")
+        for label, options in (("Phong, trilinear", None),
+                               ("Gouraud, bilinear", RenderOptions(shading="gouraud",
+                                                                   texture_filter="bilinear"))):
+            ms, backend = frame_ms(scene, (512, 512), frames, options)
+            tris = triangles_drawn(scene)
+            pixels = int((backend.read_ids() > 0).sum())  # covered by a surface: shaded once
+            print(f"  {label:18s} frame {ms:.1f} ms (median of {frames}); {tris} triangles, "
+                  f"{pixels} shaded pixels; {tris / ms * 1e3 / 1e6:.2f} M triangles/s, "
+                  f"{pixels / ms * 1e3 / 1e6:.2f} M pixels/s")
 
         print("\nteapot, lit, 512x512: frame time against triangle count")
         print(f"{'T':>4} {'triangles':>10} {'frame ms':>9} {'M tri/s':>8}")
@@ -95,8 +113,7 @@ def main(argv=None) -> int:
                                                              (1280, 720), (1920, 1080)]
         for size in sizes:
             ms, _ = frame_ms(scene, size, frames)
-            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            print(f"{size[0]:>5}x{size[1]:<4} {ms:>9.1f} {peak:>12.0f}")
+            print(f"{size[0]:>5}x{size[1]:<4} {ms:>9.1f} {render_peak_mb(size, tmp):>12.0f}")
 
         print("\nwork skipped: the same scene without lights and textures")
         for label, options in (("wireframe (auto, no lights)", RenderOptions(polygon="line")),
