@@ -64,13 +64,14 @@ def teapot_scene(folder: Path, t: int) -> Path:
     return path
 
 
-def render_peak_mb(size, folder: Path) -> float:
-    """Peak resident memory (MB) of a fresh ``engine render`` of test_4_6 at ``size`` (soft)."""
+def render_peak_mb(scene_path: Path, size, folder: Path) -> float:
+    """Peak resident memory (MB) of a fresh ``engine render`` of ``scene_path`` at ``size``
+    (soft backend)."""
     # VmHWM: this process's own high-water mark (ru_maxrss is inherited from the parent at fork)
     code = ("import sys; from engine.cli import main; code = main(sys.argv[1:]); "
             "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]; "
             "print(int(hwm.split()[1]) / 1024); sys.exit(code)")
-    done = subprocess.run([sys.executable, "-c", code, "render", str(SCENE_4_6), "-o",
+    done = subprocess.run([sys.executable, "-c", code, "render", str(scene_path), "-o",
                            str(folder / "peak.png"), "--backend", "soft", "--size",
                            f"{size[0]}x{size[1]}"], capture_output=True, text=True, cwd=REPO,
                           check=True)
@@ -87,7 +88,8 @@ def main(argv=None) -> int:
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        scene = load_scene(regenerate_scene(SCENE_4_6, tmp, TEAPOT.parent))
+        scene_path = regenerate_scene(SCENE_4_6, tmp, TEAPOT.parent)
+        scene = load_scene(scene_path)
         print("test_4_6 at 512x512 (soft)")
         for label, options in (("Phong, trilinear", None),
                                ("Gouraud, bilinear", RenderOptions(shading="gouraud",
@@ -113,7 +115,7 @@ def main(argv=None) -> int:
                                                              (1280, 720), (1920, 1080)]
         for size in sizes:
             ms, _ = frame_ms(scene, size, frames)
-            print(f"{size[0]:>5}x{size[1]:<4} {ms:>9.1f} {render_peak_mb(size, tmp):>12.0f}")
+            print(f"{size[0]:>5}x{size[1]:<4} {ms:>9.1f} {render_peak_mb(scene_path, size, tmp):>12.0f}")
 
         print("\nwork skipped: the same scene without lights and textures")
         for label, options in (("wireframe (auto, no lights)", RenderOptions(polygon="line")),

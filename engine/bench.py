@@ -79,6 +79,8 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "first_frame_s": float(first),
         "lod": lod,
         "orbit_deg": orbit_deg,
+        "shading": shading,
+        "texture_filter": texture_filter,
         "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
                              for b in frame.batches)),
     }
@@ -96,7 +98,8 @@ def report(result: dict, as_json: bool) -> str:
         f"per frame: systems ({systems}) ms, batching {r['batching_ms']:.2f} ms, draw "
         f"{r['draw_ms']:.2f} ms",
         f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}, "
-        f"{r['triangles']} triangles (LOD {'on' if r['lod'] else 'off'})",
+        f"{r['triangles']} triangles (LOD {'on' if r['lod'] else 'off'}, {r['shading']} shading, "
+        f"{r['texture_filter']} textures)",
         f"time to first frame: {r['first_frame_s']:.3f} s"
         + (f"; camera turning {r['orbit_deg']:g} deg per frame" if r["orbit_deg"] else ""),
     ])

@@ -121,8 +121,10 @@ def _take_options(words: list[str]) -> tuple[list[str], bool, int]:
     return rest, force, digits
 
 
-def generate(registry: Registry, name: str, words: list[str]) -> str:
-    """Run one primitive command (``words`` = its arguments, output last).  Returns a summary."""
+def generate(registry: Registry, name: str, words: list[str], transform=None) -> str:
+    """Run one primitive command (``words`` = its arguments, output last).  Returns a summary.
+    ``transform``, when given, takes the generated MeshData and returns the one to write (the
+    validation scenes use it for the teacher's texture coordinates)."""
     prim = registry.get(name)
     words, force, digits = _take_options(words)
     if not words:
@@ -140,6 +142,8 @@ def generate(registry: Registry, name: str, words: list[str]) -> str:
     written = 0
     with atomic_output(output) as out:  # fails fast on an unwritable path, before the work
         mesh = prim.generate(**values)
+        if transform is not None:
+            mesh = transform(mesh)
         for block in iter_3d(mesh, " ".join([name, *args]), digits):
             written += out.write(block)
     return (f"wrote {output}: {mesh.vertex_count} vertices, {mesh.triangle_count} triangles "

@@ -28,8 +28,14 @@ TEACHER_BOUNDS = {
     "test_4_4": (1.5, None), "test_4_5": (2.5, None),
     "test_4_6": (10.0, None),
 }
-#: The teacher's fixed-function look: Gouraud shading, unmipmapped (GL_LINEAR) textures.
+#: The teacher's fixed-function look: Gouraud shading, unmipmapped (GL_LINEAR) textures, with
+#: bounds of its own just above what it reaches (soft / gl: 4_3 0.45 / 0.50, 4_4 0.31 / 0.41,
+#: 4_5 0.31 / 0.41, 4_6 8.08 / 8.10), each below what the default look reaches there, so the
+#: test fails if either half of the look stops working; 4_1 and 4_2 (flat faces, a directional
+#: light) are the same in both looks.
 TEACHER_LOOK = RenderOptions(shading="gouraud", texture_filter="bilinear")
+TEACHER_LOOK_BOUNDS = {"test_4_1": 0.1, "test_4_2": 0.1, "test_4_3": 0.6, "test_4_4": 0.5,
+                       "test_4_5": 0.5, "test_4_6": 8.5}
 #: Per-pixel Phong with trilinear mipmaps (the defaults) on 4_6: the teacher's aliased grass
 #: and teapot cannot be matched by filtered textures (docs/REFERENCES.md); this guards 11.3.
 DEFAULT_LOOK_4_6 = 12.0
@@ -70,7 +76,9 @@ def test_teacher_reference(shared, scratch, name, look, backend):
                    options=TEACHER_LOOK if look == "teacher" else None)
     figures = metrics.compare(image, reference, mask)
     max_mae, max_chamfer = TEACHER_BOUNDS[name]
-    if name == "test_4_6" and look == "default":
+    if look == "teacher":
+        max_mae = TEACHER_LOOK_BOUNDS[name]
+    elif name == "test_4_6":
         max_mae = DEFAULT_LOOK_4_6
     print(f"{name} ({backend}, {look} look): MAE {figures['mae']:.2f}, "
           f"chamfer {figures['chamfer']:.2f}")

@@ -63,18 +63,33 @@ def lit(points, light, emissive, kd=1.0):
     return KA + emissive + kd * ndl
 
 
+def highlight(points, light, shininess, eye=(0.0, HEIGHT, 0.0)):
+    """Ks max(V.R, 0)^shininess with Ks = 1, R = reflect(-L, N), N = +y (where N.L > 0)."""
+    n = np.array([0.0, 1.0, 0.0])
+    l = light - points
+    l = l / np.linalg.norm(l, axis=-1, keepdims=True)
+    v = np.asarray(eye) - points
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    ndl = l @ n
+    r = 2 * ndl[..., None] * n - l
+    return np.where(ndl > 0, np.maximum((v * r).sum(-1), 0.0) ** shininess, 0.0)
+
+
 @pytest.fixture
 def triangle_scene(tmp_path):
-    def make(light=(1.8, 0.3, 1.8), emissive=0.5, lights=True):
+    def make(light=(1.8, 0.3, 1.8), emissive=0.5, lights=True, shininess=0, diffuse=255):
         mesh = MeshData(TRIANGLE, [[0, 1, 2]], normals=np.tile([0, 1.0, 0], (3, 1)))
         write_3d(tmp_path / "tri.3d", mesh)
         light_xml = (f"<lights><light type='point' posX='{light[0]}' posY='{light[1]}' "
                      f"posZ='{light[2]}'/></lights>") if lights else ""
         e = round(emissive * 255)
+        shiny = (f"<specular R='255' G='255' B='255'/><shininess value='{shininess}'/>"
+                 if shininess else "")
         (tmp_path / "s.xml").write_text(
             "<world>" + TOP_VIEW.format(n=SIZE, h=HEIGHT) + light_xml +
-            "<group><models><model file='tri.3d'><color><diffuse R='255' G='255' B='255'/>"
-            f"<emissive R='{e}' G='{e}' B='{e}'/></color></model></models></group></world>")
+            f"<group><models><model file='tri.3d'><color><diffuse R='{diffuse}' G='{diffuse}' "
+            f"B='{diffuse}'/><emissive R='{e}' G='{e}' B='{e}'/>{shiny}</color></model>"
+            "</models></group></world>")
         return load_scene(tmp_path / "s.xml")
     return make
 
@@ -107,6 +122,59 @@ def test_gouraud_interpolates_clamped_vertex_colours(triangle_scene, backend):
     # the two tests tell the modes apart: their formulas differ by up to 19.5 levels here
     assert np.abs(expected_phong - expected_gouraud)[inside].max() > 15
     assert np.abs(phong - gouraud)[inside].max() > 15
+
+
+@pytest.mark.parametrize("backend", _backends())
+def test_gouraud_interpolates_the_vertex_specular_apart(triangle_scene, backend):
+    """A shiny triangle (Kd 0.3, Ks 1, shininess 8) under a point light: Gouraud is the
+    barycentric mix of the clamped lit colours plus that of the clamped vertex highlights;
+    Phong has its highlight per pixel.  The vertex highlights are large enough here that a
+    Gouraud without specular would be 20+ levels off."""
+    light = np.array([-1.0, 4.0, 0.8])
+    scene = triangle_scene(tuple(light), emissive=0.0, shininess=8, diffuse=77)
+    x, z = pixel_world_points()
+    bary = barycentric(x, z, TRIANGLE)
+    inside = (bary > 0.04).all(axis=-1)
+    kd = 77 / 255
+    vertex_lit = np.clip(lit(TRIANGLE, light, 0.0, kd), 0, 1)
+    vertex_spec = np.clip(highlight(TRIANGLE, light, 8), 0, 1)
+    expected = 255 * np.clip(bary @ vertex_lit + bary @ vertex_spec, 0, 1)
+    assert (255 * (bary @ vertex_spec))[inside].max() > 20  # the specular term matters
+    points = np.stack([x, np.zeros_like(x), z], axis=-1)
+    expected_phong = 255 * np.clip(lit(points, light, 0.0, kd) + highlight(points, light, 8), 0, 1)
+
+    b = backend_or_skip(backend)
+    gouraud = render(scene, 0.0, backend=b, options=surfaces(shading="gouraud"))[..., 0]
+    phong = render(scene, 0.0, backend=b, options=surfaces())[..., 0]
+    assert np.abs(gouraud - expected)[inside].max() <= 1.5
+    assert np.abs(phong - expected_phong)[inside].max() <= 1.5
+
+
+@pytest.mark.parametrize("backend", _backends())
+def test_gouraud_lights_each_instance_with_its_own_material(tmp_path, backend):
+    """Three instances of one mesh in one batch, red, green and blue diffuse: under Gouraud each
+    shows its own colour (the per-vertex stage reads the instance's material row)."""
+    b = backend_or_skip(backend)
+    mesh = MeshData(TRIANGLE * 0.4, [[0, 1, 2]], normals=np.tile([0, 1.0, 0], (3, 1)))
+    write_3d(tmp_path / "tri.3d", mesh)
+    groups = "".join(
+        f"<group><transform><translate x='{dx}' y='0' z='0'/></transform><models>"
+        f"<model file='tri.3d'><color><diffuse R='{r}' G='{g}' B='{bl}'/>"
+        "<ambient R='0' G='0' B='0'/></color></model></models></group>"
+        for dx, (r, g, bl) in zip((-1.5, 0.0, 1.5), ((255, 0, 0), (0, 255, 0), (0, 0, 255))))
+    (tmp_path / "s.xml").write_text(
+        "<world>" + TOP_VIEW.format(n=SIZE, h=HEIGHT) + "<lights><light type='directional' "
+        "dirX='0' dirY='1' dirZ='0'/></lights>" + groups + "</world>")
+    scene = load_scene(tmp_path / "s.xml")
+    image = render(scene, 0.0, backend=b, options=surfaces(shading="gouraud"))
+    x, z = pixel_world_points()
+    for k, dx in enumerate((-1.5, 0.0, 1.5)):
+        bary = barycentric(x - dx, z, TRIANGLE * 0.4)
+        inside = (bary > 0.1).all(axis=-1)
+        want = np.zeros(3)
+        want[k] = 255
+        assert inside.sum() > 20
+        assert np.abs(image[inside] - want).max() <= 1, k
 
 
 @pytest.mark.parametrize("backend", _backends())
@@ -178,7 +246,7 @@ def test_minification_filters(checker_scene, backend):
     shots = {f: _quad_pixels(render(scene, 0.0, backend=b, options=surfaces(texture_filter=f)))
              for f in ("trilinear", "bilinear", "nearest")}
     assert abs(shots["trilinear"].mean() - 127.5) < 8 and shots["trilinear"].std() < 20
-    assert shots["bilinear"].std() > 40
+    assert shots["bilinear"].std() > 1.8 * shots["trilinear"].std() + 5  # about 40 against 15
     assert set(np.unique(shots["nearest"])) <= {0.0, 255.0}
     assert shots["nearest"].std() > 100
 

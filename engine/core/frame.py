@@ -24,8 +24,9 @@ from engine.core.depth import REVERSED_Z, depth_projection
 
 POLYGON_MODES = ("auto", "fill", "line")
 #: "phong" lights every fragment (SEED_FEATURES.md 4.6, the original engine's shaders);
-#: "gouraud" lights the vertices and interpolates the colours, as the fixed-function pipeline
-#: that made the teacher's phase-4 screenshots.
+#: "gouraud" lights the vertices and interpolates their clamped colours, as the fixed-function
+#: pipeline that made the teacher's phase-4 screenshots (specular kept apart, as the textured
+#: formula does: engine/backends/soft/shading.py).
 SHADING_MODES = ("phong", "gouraud")
 #: Texture minification: GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR (level 0 only: the teacher's
 #: unmipmapped look) or GL_NEAREST (magnification follows: nearest for "nearest", else linear).

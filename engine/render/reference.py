@@ -28,10 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.io.atomic import atomic_output
-from engine.io.obj_write import iter_3d
 from generator.cli import generate
-from generator.params import parse_arguments
 from generator.registry import default_registry
 
 _COMMAND = re.compile(r"<!--\s*generator\s+([^>]*?)\s*-->")
@@ -61,13 +58,14 @@ def teacher_texcoords(name: str, mesh):
 
 def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path,
                      teacher_uv: bool = True) -> Path:
-    """Copy ``scene`` into ``scratch/scenes/<phase>/``, generate its models into
-    ``scratch/models`` with our generator (with the teacher's plane and patch texture
-    coordinates unless ``teacher_uv`` is False), link ``scratch/textures`` to the scene's
-    textures, and return the copy's path.  ``patch_folder`` holds the .patch files the
-    commands name.  ``scratch`` should be used with one ``teacher_uv`` only: models already
-    there are kept."""
+    """Copy ``scene`` into ``ROOT/scenes/<phase>/``, generate its models into ``ROOT/models``
+    with our generator (with the teacher's plane and patch texture coordinates unless
+    ``teacher_uv`` is False), link ``ROOT/textures`` to the scene's textures, and return the
+    copy's path.  ROOT is ``scratch/teacher-uv`` or ``scratch/generator-uv``, so one scratch
+    folder serves both kinds; models already there are reused.  ``patch_folder`` holds the
+    .patch files the commands name."""
     scene = Path(scene)
+    scratch = Path(scratch) / ("teacher-uv" if teacher_uv else "generator-uv")
     phase_dir = scratch / "scenes" / scene.parent.name
     phase_dir.mkdir(parents=True, exist_ok=True)
     target = phase_dir / scene.name
@@ -87,16 +85,9 @@ def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path,
             args.insert(0, output.split("_", 1)[0])
         if args[0] == "patch":
             args[1] = str(patch_folder / Path(args[1]).name)
-        target_model = models / output
-        if target_model.exists():
-            continue
-        if teacher_uv and args[0] in ("plane", "patch"):
-            prim = registry.get(args[0])
-            mesh = teacher_texcoords(args[0], prim.generate(
-                **parse_arguments(args[0], prim.params, args[1:])))
-            with atomic_output(target_model) as out:
-                for block in iter_3d(mesh, " ".join(args) + " (teacher texcoords)"):
-                    out.write(block)
-        else:
-            generate(registry, args[0], [*args[1:], str(target_model)])
+        if not (models / output).exists():
+            name = args[0]
+            generate(registry, name, [*args[1:], str(models / output)],
+                     transform=(lambda mesh, name=name: teacher_texcoords(name, mesh))
+                     if teacher_uv else None)
     return target

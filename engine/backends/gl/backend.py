@@ -4,7 +4,8 @@ The same contract and equations as the soft backend: FrameData in; colour, depth
 out, top row first.  Each (mesh, texture) batch is one instanced draw: per-instance model and
 cofactor matrices, material and entity id in a buffer.  Model matrices are made relative to the
 camera in float64 before the float32 upload, so large worlds keep their precision.  Shaders are
-compiled once per (light count, textured) pair.
+compiled once per (light count, textured, Gouraud) triple; each texture's filter is set when
+FrameData.texture_filter changes.
 """
 
 from __future__ import annotations
@@ -104,6 +105,7 @@ class GLBackend(Backend):
         self._programs: dict = {}
         self.meshes: list = []
         self.textures: list = []
+        self._filters: list = []  # the texture_filter each texture is set to (None: not yet)
         self._overlays = None  # LineSets, made with the line program on first use
         self._present = None   # a colour-only framebuffer to copy from, made on first use
         self._circles = None   # the unit great circles every bounding sphere is drawn with
@@ -141,11 +143,11 @@ class GLBackend(Backend):
         """Set texture ``handle``'s filters for RenderOptions.texture_filter (when it changes)."""
         import moderngl
 
-        if self._filters[handle] != name:
+        if self._filters[handle] != name:  # an unknown name is the default, as in soft
             self.textures[handle].filter = {
-                "trilinear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
                 "bilinear": (moderngl.LINEAR, moderngl.LINEAR),
-                "nearest": (moderngl.NEAREST, moderngl.NEAREST)}[name]
+                "nearest": (moderngl.NEAREST, moderngl.NEAREST),
+            }.get(name, (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR))
             self._filters[handle] = name
 
     def _program(self, kind: str, lights: int = 0, textured: bool = False,

@@ -63,7 +63,7 @@ uniform mat4 view_projection;   // camera-relative: the view's rotation only
 out vec2 v_uv;
 flat out uint v_entity;
 #if GOURAUD
-out vec3 v_lit; out vec3 v_spec;   // clamped vertex colours, as fixed-function lighting
+out vec3 v_lit; out vec3 v_spec;   // clamped apart (GL_SEPARATE_SPECULAR_COLOR's way)
 #else
 out vec3 v_pos; out vec3 v_normal;
 flat out vec3 v_kd; flat out vec3 v_ka; flat out vec3 v_ks; flat out vec3 v_ke;

@@ -32,6 +32,7 @@ SHADE_BLOCK = 1 << 16
 # varyings per corner: position relative to the eye (3), normal (3), texcoord (2); Gouraud
 # shading puts the vertex's lit colour and specular in the first two slots instead
 _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
+_LIT, _SPEC = _POS, _NRM  # Gouraud's names for the same slots
 
 
 class SoftBackend(Backend):
@@ -42,6 +43,11 @@ class SoftBackend(Backend):
         self.meshes: list = []
         self.textures: list = []
         self._warned: set[int] = set()
+        # per frame, set by draw: the lights relative to the eye and the look
+        self._lights = LightData()
+        self._gouraud = False
+        self._mipmapped = True   # trilinear (also for a texture_filter this backend lacks)
+        self._nearest = False
 
     def upload(self, meshes, textures) -> None:
         from engine.backends.soft.texture import MipChain
@@ -59,7 +65,7 @@ class SoftBackend(Backend):
             lights.kind, lights.position - frame.camera_position, lights.direction,
             lights.cos_cutoff)
         self._gouraud = frame.filled and frame.shading == "gouraud"
-        self._mipmapped = frame.texture_filter == "trilinear"
+        self._mipmapped = frame.texture_filter not in ("bilinear", "nearest")
         self._nearest = frame.texture_filter == "nearest"
         self._clear(frame)
         # camera-relative like the gl backend: clip = P R (p - eye), the translation taken out
@@ -99,7 +105,7 @@ class SoftBackend(Backend):
                     edges = np.concatenate([clip[:, [0, 1]], clip[:, [1, 2]], clip[:, [2, 0]]])
                     wire.append((edges, np.tile(batch.ids[inst], 3)))
         if frame.filled:
-            self._shade(frame)
+            self._shade()
         else:
             for edges, ids in wire:
                 self._lines(edges[:, 0], edges[:, 1], np.tile(WIRE_COLOR, (len(ids), 1)), ids)
@@ -126,8 +132,8 @@ class SoftBackend(Backend):
         # this raster boundary; positions relative to the camera, so large worlds keep precision.
         self.g_attr = np.zeros((n, 8), dtype=np.float32)
         # a mip level only when textures are sampled through their mipmaps
-        textured = self._mipmapped and any(b.texture >= 0 for b in frame.batches)
-        self.g_lod = np.zeros(n if textured else 0, dtype=np.float32)
+        needs_lod = self._mipmapped and any(b.texture >= 0 for b in frame.batches)
+        self.g_lod = np.zeros(n if needs_lod else 0, dtype=np.float32)
         # per pixel: the winning instance as a row of the frame's material table, and texture
         self.g_material = np.zeros(n, dtype=np.int32)
         self.g_texture = np.full(n, -1, dtype=np.int32)
@@ -157,7 +163,7 @@ class SoftBackend(Backend):
             lit, specular = vertex_colors(flat[:, _POS], flat[:, _NRM],
                                           np.repeat(batch.materials[lo:hi], v, axis=0),
                                           np.zeros(3), self._lights)
-            flat[:, _POS], flat[:, _NRM] = lit, specular
+            flat[:, _LIT], flat[:, _SPEC] = lit, specular
         if mesh.texcoords is not None:
             var[..., _UV] = mesh.texcoords
         f = mesh.indices
@@ -204,7 +210,7 @@ class SoftBackend(Backend):
         self._owner[pix[win]] = win
         return win[self._owner[pix[win]] == win]
 
-    def _shade(self, frame: FrameData) -> None:
+    def _shade(self) -> None:
         """Shade every covered pixel once, in blocks (bounded memory at any resolution).
 
         An untextured pixel is the textured formula with a white texel:
@@ -217,7 +223,7 @@ class SoftBackend(Backend):
             attr = self.g_attr[px].astype(np.float64)
             tex = self._texels(px, attr[:, _UV])
             if self._gouraud:
-                rgb = combine(attr[:, _POS], attr[:, _NRM], tex)
+                rgb = combine(attr[:, _LIT], attr[:, _SPEC], tex)
             else:
                 rgb = shade(attr[:, _POS], attr[:, _NRM], self._materials[self.g_material[px]],
                             np.zeros(3), self._lights, tex)

@@ -79,9 +79,12 @@ def shade(pos, normal, material, camera, lights: LightData, tex_rgb=None) -> np.
 
 
 def vertex_colors(pos, normal, material, camera, lights: LightData):
-    """Gouraud's per-vertex half: (lit, specular) each clamped to [0, 1] like the
-    fixed-function pipeline's vertex colours, specular zeros where there is none.  The
-    rasterizer interpolates both and the fragment is ``combine(lit, specular, tex)``."""
+    """Gouraud's per-vertex half: (lit, specular) each clamped to [0, 1], specular zeros where
+    there is none.  The rasterizer interpolates both and the fragment is
+    ``combine(lit, specular, tex)``: the texture scales ``lit`` only, as in the textured formula
+    above.  That is fixed-function GL with GL_SEPARATE_SPECULAR_COLOR; its default
+    (GL_SINGLE_COLOR) would clamp and texture lit + specular together, which the teacher's
+    scenes cannot tell apart (their highlights are shininess 128, invisible per vertex)."""
     lit, specular = light_terms(pos, normal, material, camera, lights)
     np.clip(lit, 0.0, 1.0, out=lit)
     if specular is None:

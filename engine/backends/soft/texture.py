@@ -43,6 +43,9 @@ Sampling (``sample``)
     exactly, and an integer lambda returns that level's bilinear result exactly.
     Non-finite input: NaN or +-inf in s, t or lambda is replaced by 0 before anything else, so
     it never raises and never yields NaN.
+    The other two RenderOptions.texture_filter modes: ``bilinear`` is ``sample`` with lambda = 0
+    everywhere (GL_LINEAR as the minification filter too: level 0 only, no mipmaps read), and
+    ``sample_nearest`` is GL_NEAREST on level 0: texel floor(frac(s) * w), floor(frac(t) * h).
 
 Level of detail (``lod_from_derivatives``)
     GL 4.5 §8.14.1 (scale factor and level of detail), in its exact form (the spec lets an
@@ -59,7 +62,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MipChain", "lod_from_derivatives", "mip_sizes", "sample", "sample_level"]
+__all__ = ["MipChain", "lod_from_derivatives", "mip_sizes", "sample", "sample_level",
+           "sample_nearest"]
 
 _CHUNK = 1 << 14  # samples per pass: every temporary (<= 256 KiB) stays in the CPU cache
 
