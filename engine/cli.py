@@ -208,6 +208,19 @@ def cmd_bench(args) -> int:
     if args.report is not None:
         from engine.report import write_report
 
+        # the report's ladders fix their own options: a timing flag would be silently ignored
+        ignored = [flag for flag, used in (
+            ("a SCENE.xml", args.scene is not None), ("--backend", args.backend != "auto"),
+            ("--frames", args.frames != 100), ("--size", args.size is not None),
+            ("--no-lod", args.no_lod),
+            ("--orbit", bool(args.orbit)), ("--shading", args.shading != "phong"),
+            ("--texture-filter", args.texture_filter != "trilinear"),
+            ("--json", args.json)) if used]
+        if ignored:
+            print(f"engine bench: --report DIR writes its own fixed runs; drop "
+                  f"{', '.join(ignored)}", file=sys.stderr)
+            return 2
+
         done = write_report(args.report, args.quick,
                             progress=lambda line: print(line, file=sys.stderr, flush=True))
         print("\n".join(done["files"]))

@@ -153,6 +153,11 @@ def test_cli_report_option(tmp_path, monkeypatch, capsys):
     assert "give a SCENE.xml to time, or --report DIR" in capsys.readouterr().err
     assert engine_main(["bench", "--quick"]) == 2
     assert "--quick goes with --report DIR" in capsys.readouterr().err
+    assert engine_main(["bench", "--report", str(tmp_path), "--shading", "gouraud",
+                        "--no-lod"]) == 2
+    err = capsys.readouterr().err
+    assert "drop --no-lod, --shading" in err and err.count("\n") == 1
+    assert calls == [(tmp_path, True)]  # nothing was run
 
 
 # ---------------------------------------------------------------- kernels against naive references
