@@ -27,7 +27,7 @@ sys.path.insert(0, str(REPO))
 from engine.core.frame import LightData, RenderOptions  # noqa: E402
 from engine.ecs import load_scene  # noqa: E402
 from engine.render.offscreen import render, render_frame  # noqa: E402
-from engine.render.reference import regenerate_scene  # noqa: E402
+from engine.render.reference import TEACHER_LOOK, regenerate_scene  # noqa: E402
 
 SHARED = REPO.parent / "shared"
 SCENE_4_6 = SHARED / "seed-tests" / "scenes" / "test_files_phase_4" / "test_4_6.xml"
@@ -92,8 +92,7 @@ def main(argv=None) -> int:
         scene = load_scene(scene_path)
         print("test_4_6 at 512x512 (soft)")
         for label, options in (("Phong, trilinear", None),
-                               ("Gouraud, bilinear", RenderOptions(shading="gouraud",
-                                                                   texture_filter="bilinear"))):
+                               ("Gouraud, bilinear", TEACHER_LOOK)):
             ms, backend = frame_ms(scene, (512, 512), frames, options)
             tris = triangles_drawn(scene)
             pixels = int((backend.read_ids() > 0).sum())  # covered by a surface: shaded once

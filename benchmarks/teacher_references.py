@@ -17,6 +17,7 @@ detail); the best per object is the teacher's convention.  Needs ../shared.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import sys
 import tempfile
@@ -27,22 +28,18 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from engine.core.frame import RenderOptions  # noqa: E402
 from engine.ecs import load_scene  # noqa: E402
 from engine.render import metrics  # noqa: E402
 from engine.render.offscreen import render, render_frame  # noqa: E402
-from engine.render.reference import regenerate_scene  # noqa: E402
+from engine.render.reference import TEACHER_LOOK, regenerate_scene, screenshot_of  # noqa: E402
 
 SHARED = REPO.parent / "shared"
-TEACHER_LOOK = RenderOptions(shading="gouraud", texture_filter="bilinear")
 
 
 def scenes():
     folder = SHARED / "seed-tests" / "scenes"
     for xml in sorted(folder.glob("test_files_phase_*/test_*.xml")):
-        name = xml.stem
-        ref = name.replace("test_4_", "4_")
-        yield name, xml, xml.parent / f"{ref}.png", ref
+        yield (xml.stem, xml, *screenshot_of(xml))
 
 
 def table(backend: str) -> None:
@@ -84,8 +81,7 @@ def fit(backend: str) -> None:
     high = reference - _blur(reference)
     path = regenerate_scene(xml, Path(tempfile.mkdtemp()), SHARED / "seed-tests" / "models")
     base = load_scene(path)
-    surfaces = RenderOptions(axes=False, curves=False, lod=False, shading="gouraud",
-                             texture_filter="bilinear")
+    surfaces = dataclasses.replace(TEACHER_LOOK, axes=False, curves=False, lod=False)
     ids = render_frame(base, 0.0, options=surfaces, backend=backend).read_ids()
     labels = [label for label, _ in _variants(np.zeros((1, 2)))]
     print("High-pass MAE over each object's pixels for each variant of its texture coordinates "

@@ -209,13 +209,9 @@ def cmd_bench(args) -> int:
         from engine.report import write_report
 
         # the report's ladders fix their own options: a timing flag would be silently ignored
-        ignored = [flag for flag, used in (
-            ("a SCENE.xml", args.scene is not None), ("--backend", args.backend != "auto"),
-            ("--frames", args.frames != 100), ("--size", args.size is not None),
-            ("--no-lod", args.no_lod),
-            ("--orbit", bool(args.orbit)), ("--shading", args.shading != "phong"),
-            ("--texture-filter", args.texture_filter != "trilinear"),
-            ("--json", args.json)) if used]
+        ignored = [("a SCENE.xml" if dest == "scene" else "--" + dest.replace("_", "-"))
+                   for dest, default in args.timing_defaults.items()
+                   if getattr(args, dest) != default]
         if ignored:
             print(f"engine bench: --report DIR writes its own fixed runs; drop "
                   f"{', '.join(ignored)}", file=sys.stderr)
@@ -256,13 +252,15 @@ def _scene_arguments(parser: argparse.ArgumentParser, optional: bool = False) ->
 
 
 def _look_arguments(parser: argparse.ArgumentParser) -> None:
-    from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS
+    from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS, RenderOptions
 
-    parser.add_argument("--shading", choices=SHADING_MODES, default="phong",
+    default = RenderOptions()
+    parser.add_argument("--shading", choices=SHADING_MODES, default=default.shading,
                         help="phong: light every pixel (default); gouraud: light the vertices "
                              "and interpolate, as the fixed-function pipeline of the teacher's "
                              "screenshots")
-    parser.add_argument("--texture-filter", choices=TEXTURE_FILTERS, default="trilinear",
+    parser.add_argument("--texture-filter", choices=TEXTURE_FILTERS,
+                        default=default.texture_filter,
                         help="texture minification: trilinear mipmaps (default), bilinear on "
                              "the full-size image only (unmipmapped, the teacher's look) or "
                              "nearest texel")
@@ -330,12 +328,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
                        help="turn the camera DEG degrees about its lookAt point every frame "
                             "(a moving view: nothing cached per view survives)")
+    timing = ("scene", "backend", "frames", "size", "no_lod", "orbit", "shading",
+              "texture_filter", "json")  # what --report does not use
     bench.add_argument("--report", type=Path, default=None, metavar="DIR",
                        help="instead of timing a scene, write DIR/report.md (run time against "
                             "error of primitives, renderers and path previews) and its plots")
     bench.add_argument("--quick", action="store_true",
                        help="with --report: small ladders only (about 20 s)")
-    bench.set_defaults(run=cmd_bench)
+    bench.set_defaults(run=cmd_bench,
+                       timing_defaults={dest: bench.get_default(dest) for dest in timing})
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")
     backends.set_defaults(run=cmd_backends)

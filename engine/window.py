@@ -186,8 +186,8 @@ def make_window_class():
             lines = [f"FPS {self.fps:.0f}   {s.drawn_models}/{s.total_models} entities drawn   "
                      f"backend {self._backend.name if self._backend else self.backend_name}   "
                      f"t = {self.t:.1f} s x{self.time_scale:g}{'  (paused)' if self.paused else ''}"]
-            o = self.options
-            if (o.shading, o.texture_filter) != ("phong", "trilinear"):  # G / T changed them
+            o, default = self.options, RenderOptions()
+            if (o.shading, o.texture_filter) != (default.shading, default.texture_filter):
                 lines.append(f"{o.shading} shading, {o.texture_filter} textures")
             if self.picked:
                 lines.append(f"selected: {self.picked}")

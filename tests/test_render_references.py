@@ -14,10 +14,9 @@ import pytest
 from PIL import Image
 
 from engine.ecs import load_scene
-from engine.core.frame import RenderOptions
 from engine.render import metrics
 from engine.render.offscreen import render
-from engine.render.reference import regenerate_scene
+from engine.render.reference import TEACHER_LOOK, regenerate_scene, screenshot_of
 
 # scene -> (MAE bound, chamfer bound or None); the targets
 TEACHER_BOUNDS = {
@@ -28,12 +27,10 @@ TEACHER_BOUNDS = {
     "test_4_4": (1.5, None), "test_4_5": (2.5, None),
     "test_4_6": (10.0, None),
 }
-#: The teacher's fixed-function look: Gouraud shading, unmipmapped (GL_LINEAR) textures, with
-#: bounds of its own just above what it reaches (soft / gl: 4_3 0.45 / 0.50, 4_4 0.31 / 0.41,
+#: The teacher's fixed-function look (reference.TEACHER_LOOK) gets bounds of its own just above what it reaches (soft / gl: 4_3 0.45 / 0.50, 4_4 0.31 / 0.41,
 #: 4_5 0.31 / 0.41, 4_6 8.08 / 8.10), each below what the default look reaches there, so the
 #: test fails if either half of the look stops working; 4_1 and 4_2 (flat faces, a directional
 #: light) are the same in both looks.
-TEACHER_LOOK = RenderOptions(shading="gouraud", texture_filter="bilinear")
 TEACHER_LOOK_BOUNDS = {"test_4_1": 0.1, "test_4_2": 0.1, "test_4_3": 0.6, "test_4_4": 0.5,
                        "test_4_5": 0.5, "test_4_6": 8.5}
 #: Per-pixel Phong with trilinear mipmaps (the defaults) on 4_6: the teacher's aliased grass
@@ -43,9 +40,8 @@ DEFAULT_LOOK_4_6 = 12.0
 
 def _paths(shared, name):
     phase = name.split("_")[1]
-    folder = shared / "seed-tests" / "scenes" / f"test_files_phase_{phase}"
-    ref = name.replace("test_4_", "4_") if phase == "4" else name
-    return folder / f"{name}.xml", folder / f"{ref}.png", ref
+    xml = shared / "seed-tests" / "scenes" / f"test_files_phase_{phase}" / f"{name}.xml"
+    return (xml, *screenshot_of(xml))
 
 
 @pytest.fixture(scope="module")

@@ -189,12 +189,11 @@ def test_gouraud_equals_phong_where_the_lighting_is_per_object(triangle_scene, b
 
 
 def test_gouraud_soft_and_gl_agree_on_the_teacher_scenes(shared, tmp_path):
-    from engine.render.reference import regenerate_scene
+    from engine.render.reference import TEACHER_LOOK as look, regenerate_scene
     from tests.glcheck import gl_or_skip
 
     gl_or_skip()
     folder = shared / "seed-tests" / "scenes" / "test_files_phase_4"
-    look = RenderOptions(shading="gouraud", texture_filter="bilinear")
     for xml in sorted(folder.glob("test_4_*.xml")):
         scene = load_scene(regenerate_scene(xml, tmp_path, shared / "seed-tests" / "models"))
         soft = render(scene, 0.0, backend="soft", options=look)

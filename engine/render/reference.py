@@ -15,8 +15,10 @@ each time, see docs/REFERENCES.md):
 * plane: ``(s, t) = (x/L + 1/2, 1/2 - z/L)`` (the original's is ``(z/L + 1/2, x/L + 1/2)``);
 * Bezier patch: ``(s, t) = (1 - v, 1 - u)`` per patch (the original's is ``(u, v)``).
 
-The box, sphere and cone are the original's.  ``teacher_texcoords=True`` (the default) writes
-the plane and patch models with the teacher's; geometry is untouched.
+The box, sphere and cone are the original's.  ``regenerate_scene(..., teacher_uv=True)`` (the
+default) writes the plane and patch models with the teacher's; geometry is untouched.  The
+screenshots' other two traits, Gouraud shading and unmipmapped textures, are render options:
+``TEACHER_LOOK``.
 """
 
 from __future__ import annotations
@@ -28,8 +30,12 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core.frame import RenderOptions
 from generator.cli import generate
 from generator.registry import default_registry
+
+#: How the teacher's phase-4 screenshots were drawn: Gouraud, unmipmapped (GL_LINEAR) textures.
+TEACHER_LOOK = RenderOptions(shading="gouraud", texture_filter="bilinear")
 
 _COMMAND = re.compile(r"<!--\s*generator\s+([^>]*?)\s*-->")
 
@@ -37,6 +43,14 @@ _COMMAND = re.compile(r"<!--\s*generator\s+([^>]*?)\s*-->")
 def generator_commands(xml_text: str) -> list[list[str]]:
     """The generator command lines in a scene's comments (words after 'generator')."""
     return [m.group(1).split() for m in _COMMAND.finditer(xml_text)]
+
+
+def screenshot_of(scene: Path) -> tuple[Path, str]:
+    """The teacher's screenshot of ``scene`` (test_4_N.xml's is 4_N.png, the others share the
+    scene's name) and its name for ``metrics.load_reference``."""
+    scene = Path(scene)
+    name = scene.stem.replace("test_4_", "4_")
+    return scene.with_name(f"{name}.png"), name
 
 
 def teacher_texcoords(name: str, mesh):
