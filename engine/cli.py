@@ -181,19 +181,27 @@ def _check_animation_output(path: Path) -> None:
 
 
 def cmd_run(args) -> int:
-    from engine.backends import choose
+    from engine.backends import backend_class
 
-    _, message = choose(args.backend)
-    name = "gl" if "gl backend" in message else "soft"
+    if args.backend not in ("auto", "gl", "soft"):
+        backend_class(args.backend)  # an unknown name: one line, exit 2
     scene, _, _ = _load(args)
     try:
         import pyglet
 
-        pyglet.options["debug_gl"] = False
+        pyglet.options["debug_gl"] = False  # the window checks the error flag once a frame
         from engine.core.frame import RenderOptions
         from engine.window import run
-        run(scene, name, quit_after=args.quit_after,
-            options=RenderOptions(shading=args.shading, texture_filter=args.texture_filter))
+        from engine.window.present import WindowGLError
+
+        done = run(scene, args.backend, quit_after=args.quit_after,
+                   options=RenderOptions(shading=args.shading,
+                                         texture_filter=args.texture_filter),
+                   t=args.time, paused=args.pause, size=args.size, print_fps=args.print_fps,
+                   panel=not args.no_panel, vsync=args.vsync)
+    except WindowGLError as exc:
+        print(f"engine: {exc} (try --backend soft)", file=sys.stderr)
+        return 2
     except Exception as exc:  # noqa: BLE001 - no display, no GL: say so in one line
         if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException") or \
                 "display" in str(exc).lower():
@@ -201,6 +209,12 @@ def cmd_run(args) -> int:
                   "instead: engine render SCENE.xml -o out.png", file=sys.stderr)
             return 2
         raise
+    except KeyboardInterrupt:
+        print("engine: interrupted", file=sys.stderr)
+        return 130
+    if args.print_fps and done["fps_median"] is not None:
+        print(f"fps median {done['fps_median']:.1f} over {done['seconds']} s, "
+              f"{done['frames']} frames ({done['backend']} backend)")
     return 0
 
 
@@ -315,6 +329,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
     run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
                      help="close the window after this long (demos, smoke tests)")
+    run.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",
+                     help="start the scene's clock here (default 0)")
+    run.add_argument("--pause", action="store_true", help="start with the clock paused (P)")
+    run.add_argument("--size", type=_size, default=None, metavar="WxH",
+                     help="the window's size (default: the scene's <window>)")
+    run.add_argument("--print-fps", action="store_true",
+                     help="print the window's frame rate every second, and its median at exit")
+    run.add_argument("--no-panel", action="store_true",
+                     help="the text HUD instead of the Menu panel")
+    run.add_argument("--vsync", action="store_true",
+                     help="wait for the display's refresh (default: draw as fast as it can)")
     _look_arguments(run)
     run.set_defaults(run=cmd_run)
     bench = commands.add_parser("bench", help="frame-time statistics of a scene (table or --json)")

@@ -122,3 +122,24 @@ def test_bounding_spheres_one_instanced_draw_same_pixels_as_soft(tmp_path):
     assert (diff > 32).mean() <= 0.005 and metrics.mae(soft, gl) <= 1.0
     plain = render(scene, 0.0, options=RenderOptions(axes=False), backend="gl")
     assert not ((plain[..., 0] == 255) & (plain[..., 1] == 0) & (plain[..., 2] == 0)).any()
+
+
+def test_a_released_context_is_not_left_current():
+    """glcontext destroys an EGL context without unbinding it; a destroyed context left current
+    is what made `engine run`'s GLX window black.  release_context unbinds its own context
+    only: one made after it stays current."""
+    from engine.backends.gl import context
+
+    first = context.create_context()
+    handle = first.extra["egl"]
+    if handle is None:
+        pytest.skip("this context is not an EGL one")
+    assert context._current_egl_context() == handle
+    context.release_context(first)
+    assert context._current_egl_context() in (None, 0)
+    second = context.create_context()
+    other = context.create_context()
+    context.release_context(second)  # not current: nothing else is touched
+    assert context._current_egl_context() == other.extra["egl"]
+    context.release_context(other)
+    assert context._current_egl_context() in (None, 0)

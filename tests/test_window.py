@@ -22,7 +22,7 @@ def window_class():
         from engine.window import make_window_class
 
         cls = make_window_class()
-        probe = cls.__mro__[1](width=8, height=8, visible=False)
+        probe = pyglet.window.Window(width=8, height=8, visible=False)
         probe.close()
     except Exception as exc:  # noqa: BLE001
         if os.environ.get("CI"):
@@ -221,3 +221,231 @@ def test_window_screen_shows_the_rendered_frame_under_xvfb(tmp_path, scene, back
     assert np.array_equal(screen, frame)
     assert resized_screen.shape == resized_frame.shape == (60, 80, 3)
     assert resized_frame[30, 40].max() > 50 and np.array_equal(resized_screen, resized_frame)
+
+
+# ---------------------------------------------------------------------- keys never stick
+
+def _symbols(key, names):
+    return [getattr(key, n) for n in names if hasattr(key, n)]
+
+
+def _held_cases():
+    from engine.window.keys import HELD_KEYS
+
+    return [(action, names) for action, physical in HELD_KEYS.items() for names in physical]
+
+
+@pytest.mark.parametrize("action,names", _held_cases(),
+                         ids=lambda v: v if isinstance(v, str) else "/".join(v))
+def test_a_held_key_ends_whatever_symbol_it_is_released_as(window_class, scene, action, names):
+    """Every held-key action, pressed under each symbol of its physical key (the shifted one
+    with Shift down) and released under each other one, is over -- and so is its motion."""
+    key = keys()
+    win = open_window(window_class, scene, "soft", visible=False, panel=False)
+    try:
+        symbols = _symbols(key, names)
+        for pressed in symbols:
+            for released in symbols:
+                win.dispatch_event("on_key_press", pressed, key.MOD_SHIFT if pressed != symbols[0]
+                                   else 0)
+                assert win.held == {action}
+                win.dispatch_event("on_key_release", released, 0)
+                assert win.held == set(), (pressed, released)
+        win.dispatch_event("on_key_press", symbols[-1], key.MOD_SHIFT)
+        for _ in range(10):
+            win.step(1 / 60)
+        win.dispatch_event("on_key_release", symbols[0], 0)  # e.g. PLUS pressed, EQUAL released
+        for _ in range(240):  # the eased motion runs out
+            win.step(1 / 60)
+        camera = scene.camera
+        still = camera.position.copy(), camera.look_at.copy()
+        for _ in range(60):
+            win.step(1 / 60)
+        assert np.allclose(camera.position, still[0], atol=1e-9)
+        assert np.allclose(camera.look_at, still[1], atol=1e-9)
+    finally:
+        win.close()
+
+
+def test_losing_the_focus_ends_every_held_key(window_class, scene):
+    from engine.window.keys import HELD_KEYS
+
+    key = keys()
+    win = open_window(window_class, scene, "soft", visible=False, panel=False)
+    try:
+        for physical in HELD_KEYS.values():
+            for names in physical:
+                win.dispatch_event("on_key_press", _symbols(key, names)[0], 0)
+        assert win.held == set(HELD_KEYS)
+        win.dispatch_event("on_deactivate")
+        assert win.held == set()
+    finally:
+        win.close()
+
+
+# ---------------------------------------------------------------------- the Menu panel
+
+def _panel_or_skip():
+    from engine.window.panel import available
+
+    why = available(headless=True)
+    if why:
+        if os.environ.get("CI"):
+            pytest.fail(why)
+        pytest.skip(why)
+
+
+def _settle(win):
+    """Draw a few frames: the auto-sized panel takes its size over the first two."""
+    for _ in range(3):
+        win.dispatch_event("on_draw")
+
+
+def _click(win, label, at: float = 0.5):
+    """Click a panel widget, ``at`` its width from the left and half way down, as the mouse
+    would (motion, press, release, a frame after each)."""
+    from pyglet.window import mouse
+
+    x0, y0, x1, y1 = win.panel.rects[label]
+    x, y = x0 + at * (x1 - x0), win.height - (y0 + y1) / 2  # imgui counts y down, pyglet up
+    win.dispatch_event("on_mouse_motion", x, y, 0, 0)
+    win.dispatch_event("on_draw")
+    win.dispatch_event("on_mouse_press", x, y, mouse.LEFT, 0)
+    win.dispatch_event("on_draw")
+    win.dispatch_event("on_mouse_release", x, y, mouse.LEFT, 0)
+    win.dispatch_event("on_draw")
+    return int(x), int(y)
+
+
+@pytest.fixture
+def close_scene(tmp_path):
+    """The ball seen from close up: it fills the window, so every click would pick it."""
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=16, stacks=8))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='480' height='520'/><camera><position x='0' y='0' z='1.25'/>"
+        "<lookAt x='0' y='0' z='0'/><projection fov='60' near='0.1' far='10'/></camera>"
+        "<lights><light type='directional' dirX='0' dirY='0' dirZ='1'/></lights><group>"
+        "<models><model file='ball.3d' name='the ball'/><model file='ball.3d' name='another'/>"
+        "</models></group></world>")
+    return load_scene(tmp_path / "s.xml")
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_panel_checkboxes_toggle_and_never_pick_through(window_class, close_scene, backend):
+    _panel_or_skip()
+    win = open_window(window_class, close_scene, backend, visible=False)
+    try:
+        _settle(win)
+        assert win.panel is not None
+        flags = {"back-face culling": lambda: win.options.cull_back, "axes": lambda: win.options.axes,
+                 "bounding spheres": lambda: win.options.bounds,
+                 "animation lines": lambda: win.options.curves,
+                 "normals": lambda: win.options.normals,
+                 "levels of detail": lambda: win.options.lod,
+                 "fill polygons": lambda: win.filled()}  # last: wireframe leaves gaps
+        for label, state in flags.items():
+            before = state()
+            x, y = _click(win, label)
+            assert state() != before, label
+            # the ball is under the checkbox, yet nothing was picked through the panel
+            assert win._backend.read_ids()[win.height - 1 - y, x] != 0 or not win.filled()
+            assert win.picked == ""
+        x0, y0, x1, y1 = win.panel.rects["Menu"]
+        right = win.width - 5  # beside the panel a click picks as always
+        assert right > x1
+        win.dispatch_event("on_mouse_motion", right, win.height // 2, 0, 0)
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_key_press", keys().F, 0)  # filled again
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_mouse_press", right, win.height // 2, 1, 0)
+        assert win.picked in ("the ball", "another")
+    finally:
+        win.close()
+
+
+def test_panel_lists_named_entities_and_a_click_selects(window_class, close_scene):
+    _panel_or_skip()
+    win = open_window(window_class, close_scene, "soft", visible=False)
+    try:
+        _settle(win)
+        header = next(label for label in win.panel.rects if label.startswith("Entities"))
+        _click(win, header)
+        _click(win, "entity:another")
+        assert win.picked == "another" and win.selected == next(
+            e for e, n in close_scene.name_of.items() if n == "another")
+        assert "selected: another" in win.hud_text()
+    finally:
+        win.close()
+
+
+def test_typing_into_the_camera_field_moves_the_camera_and_never_flies_it(window_class,
+                                                                            close_scene):
+    _panel_or_skip()
+    key = keys()
+    win = open_window(window_class, close_scene, "soft", visible=False)
+    try:
+        _settle(win)
+        _click(win, "position", at=0.1)  # into the x field, its text selected
+        assert win.panel.wants_keyboard()
+        start = close_scene.camera.position.copy()
+        for char in "2.5":
+            win.dispatch_event("on_text", char)
+        win.dispatch_event("on_draw")
+        for symbol in (key.LEFT, key.W, key.PLUS):  # camera keys, typed into a field
+            win.dispatch_event("on_key_press", symbol, 0)
+        for _ in range(30):
+            win.step(1 / 60)
+        assert win.held == set()
+        for symbol in (key.LEFT, key.W, key.PLUS):
+            win.dispatch_event("on_key_release", symbol, 0)
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_key_press", key.RETURN, 0)
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_key_release", key.RETURN, 0)
+        win.dispatch_event("on_draw")
+        # the field moved the camera; the keys typed into it flew nothing
+        assert close_scene.camera.position == pytest.approx([2.5, start[1], start[2]])
+    finally:
+        win.close()
+
+
+def test_u_hides_the_panel_and_f12_says_where_the_screenshot_went(window_class, close_scene,
+                                                                   tmp_path, capsys):
+    _panel_or_skip()
+    key = keys()
+    win = open_window(window_class, close_scene, "soft", visible=False, screenshots=tmp_path)
+    try:
+        win.dispatch_event("on_draw")
+        with_panel = win._backend.read_color()  # the backend's frame has no overlay
+        win.dispatch_event("on_key_press", key.F12, 0)
+        shots = list(tmp_path.glob("screenshot_*.png"))
+        assert len(shots) == 1
+        err = capsys.readouterr().err
+        assert f"screenshot saved to {shots[0].resolve()}" in err
+        assert win.message.startswith("screenshot saved to")
+        win.dispatch_event("on_key_press", key.U, 0)
+        assert not win.show_hud
+        win.dispatch_event("on_draw")
+        assert np.array_equal(win._backend.read_color(), with_panel)
+    finally:
+        win.close()
+
+
+def test_help_overlay_run_help_and_readme_list_the_same_keys():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from engine.window.keys import BINDINGS, HELP
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    table = readme[readme.index("### The window"):readme.index("## From Python")]
+    done = subprocess.run([sys.executable, "-m", "engine.cli", "run", "--help"],
+                          capture_output=True, text=True, timeout=60,
+                          env={k: v for k, v in os.environ.items() if k != "DISPLAY"})
+    assert done.returncode == 0
+    help_out = " ".join(done.stdout.split())
+    for keys_label, what in BINDINGS:
+        assert f"| {keys_label} | {what} |" in table, keys_label
+        assert " ".join(f"{keys_label} {what}".split()) in help_out
+        assert keys_label in HELP and what in HELP

@@ -73,9 +73,10 @@ class OrbitalController:
     def __init__(self, camera: Camera):
         self.camera = camera
         self._azimuth, self._polar, self._zoom = _Channel(), _Channel(), _Channel()
-        self._sync_from_camera()
+        self.sync_from_camera()
 
-    def _sync_from_camera(self) -> None:
+    def sync_from_camera(self) -> None:
+        """Take the orbit from the camera as it is now (after something else moved it)."""
         d = np.asarray(self.camera.position, float) - np.asarray(self.camera.look_at, float)
         self.radius = max(float(np.linalg.norm(d)), 1e-6)
         self.azimuth = math.atan2(d[2], d[0])
@@ -109,7 +110,11 @@ class FreeController:
         self.camera = camera
         self._yaw, self._pitch = _Channel(), _Channel()
         self._move = [_Channel(), _Channel(), _Channel()]
-        d = np.asarray(camera.look_at, float) - np.asarray(camera.position, float)
+        self.sync_from_camera()
+
+    def sync_from_camera(self) -> None:
+        """Take the heading from the camera as it is now (after something else moved it)."""
+        d = np.asarray(self.camera.look_at, float) - np.asarray(self.camera.position, float)
         d /= max(np.linalg.norm(d), 1e-12)
         self.yaw = math.atan2(d[2], d[0])
         self.pitch = math.asin(max(-1.0, min(1.0, d[1])))

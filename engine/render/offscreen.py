@@ -54,12 +54,13 @@ def backend_for(scene, name: str, width: int, height: int, context=None):
     ``context``: an existing moderngl context for the gl backend (the window's).
     Raises BudgetError, before allocating anything, when the size is over the memory budget,
     and BackendError (one line) when the backend cannot start, e.g. a size over the GPU's."""
-    from engine.backends import choose
+    from engine.backends import backend_class, choose
 
     cache = scene.__dict__.setdefault("_backends", {})
     key = (name, width, height)
     if key not in cache:
-        cls, _ = choose(name)
+        # a lent context is proof enough that the backend can run: no standalone probe
+        cls = backend_class(name) if context is not None else choose(name)[0]
         check_budget(cls.name, width, height)
         for old in [k for k in cache if k[0] == name]:  # one instance per backend name
             cache.pop(old).close()

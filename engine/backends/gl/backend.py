@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.backends.base import Backend
+from engine.backends.gl import context as gl_context
 from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
 from engine.backends.gl.overlay import LineSets
@@ -22,24 +23,6 @@ from engine.core.frame import BOUNDS_COLOR, FrameData, great_circles, lines_clip
 from engine.core.transforms import cofactor3
 
 _CONTEXT_ERROR = None
-#: Attempts, in order: EGL with the Linux library names (skips ctypes' slow library search),
-#: EGL found by the search, then the platform's default.
-_ATTEMPTS = ({"backend": "egl", "libgl": "libGL.so.1", "libegl": "libEGL.so.1"},
-             {"backend": "egl"}, {})
-
-
-def _create_context():
-    """A standalone context: EGL first (headless, Mesa llvmpipe here), then the platform's
-    default.  Raises RuntimeError naming what was tried."""
-    import moderngl
-
-    errors = []
-    for kwargs in _ATTEMPTS:
-        try:
-            return moderngl.create_standalone_context(require=330, **kwargs)
-        except Exception as exc:  # noqa: BLE001 - any driver failure is reported, not raised
-            errors.append(f"{kwargs.get('backend', 'default')}: {exc}")
-    raise RuntimeError("could not create an OpenGL 3.3 context (" + "; ".join(errors) + ")")
 
 
 # (attribute, format, bytes) of the per-vertex and per-instance buffers
@@ -75,22 +58,18 @@ class GLBackend(Backend):
         except ImportError as exc:
             return False, f"moderngl is not installed ({exc})"
         if _CONTEXT_ERROR is None:
-            try:
-                _create_context().release()
-                _CONTEXT_ERROR = ""
-            except RuntimeError as exc:
-                _CONTEXT_ERROR = str(exc)
+            _CONTEXT_ERROR = gl_context.probe()
         return (not _CONTEXT_ERROR), _CONTEXT_ERROR
 
     def __init__(self, width: int, height: int, context=None):
         super().__init__(width, height)
         self._own_context = context is None
-        self.ctx = context or _create_context()
+        self.ctx = context or gl_context.create_context()
         ctx = self.ctx
         largest = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
         if largest and max(width, height) > largest:
             if self._own_context:
-                ctx.release()
+                gl_context.release_context(ctx)
             raise BackendError(f"{width}x{height} is larger than this OpenGL's largest "
                                f"framebuffer side ({largest}); use a smaller --size or the "
                                "soft backend")
@@ -301,7 +280,7 @@ class GLBackend(Backend):
     def close(self) -> None:
         """Free this backend's GL objects; the context too unless it was lent (a window's)."""
         if self._own_context:
-            self.ctx.release()
+            gl_context.release_context(self.ctx)
             return
         with self.ctx:
             if self._overlays is not None:

@@ -1,0 +1,168 @@
+"""The pyglet window of ``engine run``, put together from its parts, and its event loop.
+
+Each part reads on its own: ``view`` (options, clock, selection, one method per toggle),
+``input`` (keys, mouse, picking), ``present`` (the frame onto the window, GL errors),
+``hud`` (text overlays) and ``panel`` (the Dear ImGui Menu).  The class is built on demand
+because importing pyglet.window opens the display.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from engine.core.frame import RenderOptions
+from engine.ecs.cameras import controller_for
+from engine.render.offscreen import save_image
+from engine.window import panel as menu
+from engine.window.hud import TextOverlays
+from engine.window.input import InputHandler
+from engine.window.present import FramePresenter, WindowGLError, window_context
+from engine.window.view import ViewState
+
+
+def _choose_backend(window, requested: str, headless: bool) -> tuple[str, object, str]:
+    """(backend name, the window's moderngl context or None, what was chosen and why).
+
+    On a display gl draws in the window's own context, so that context is what decides whether
+    gl can run -- not a separate EGL probe.  A headless pyglet window (tests) leaves gl its own
+    standalone EGL context."""
+    from engine.backends import choose
+
+    if requested not in ("auto", "gl") or headless:  # soft, a plugin's, or no display
+        cls, why = choose(requested)
+        return cls.name, None, why
+    try:
+        ctx = window_context(window)
+    except Exception as exc:  # noqa: BLE001 - the driver's refusal, said in one line
+        reason = f"the window's OpenGL context cannot run gl ({type(exc).__name__}: {exc})"
+        if requested == "gl":
+            raise WindowGLError(reason) from None
+        return "soft", None, f"using the soft backend: {reason}"
+    renderer = ctx.info.get("GL_RENDERER", "unknown renderer")
+    version = ctx.info.get("GL_VERSION", "")
+    return "gl", ctx, f"using the gl backend in the window's OpenGL context ({renderer}, {version})"
+
+
+def make_window_class():
+    """The pyglet Window subclass (built on demand: importing pyglet opens the display)."""
+    import pyglet
+    from pyglet.window import key
+
+    class SceneWindow(InputHandler, FramePresenter, TextOverlays, ViewState,
+                      pyglet.window.Window):
+        def __init__(self, scene, backend: str = "gl", visible: bool = True,
+                     screenshots: Path | None = None, options: RenderOptions | None = None,
+                     t: float = 0.0, paused: bool = False, size: tuple[int, int] | None = None,
+                     panel: bool = True):
+            width, height = size or scene.window
+            super().__init__(width=width, height=height, resizable=True, visible=visible,
+                             caption=f"{scene.path} (F1: help)")
+            headless = bool(pyglet.options.get("headless", False))
+            self.requested = backend
+            self.backend_name, self.ctx, self.backend_note = _choose_backend(self, backend,
+                                                                             headless)
+            self.init_view(scene, options, t, paused)
+            self.init_input(key, controller_for(scene.camera))
+            self.screenshots = screenshots or Path(".")
+            self.fps, self.frames_drawn, self.fps_samples = 0.0, 0, []
+            self._frames, self._fps_clock = 0, time.perf_counter()
+            hint = menu.available(headless) if panel else ""
+            self.panel = menu.MenuPanel(self) if panel and not hint else None
+            self.init_overlays(menu.INSTALL_HINT if hint else "")
+            self.panel_note = hint
+
+        def backend_label(self) -> str:
+            return self._backend.name if self._backend is not None else self.backend_name
+
+        def on_draw(self):
+            self.switch_to()
+            self.clear()
+            try:
+                self.draw_scene()
+                self.check_gl("drawing the scene")
+            except WindowGLError as exc:
+                if not (self.requested == "auto" and self.backend_name == "gl"
+                        and self.frames_drawn == 0):
+                    raise
+                self.backend_name, self.ctx = "soft", None  # the first frame: fall back
+                self.backend_note = f"using the soft backend: {exc}"
+                print(f"engine: {self.backend_note}", file=sys.stderr)
+                self.clear()
+                self.draw_scene()
+                self.check_gl("drawing the scene with the soft backend")
+            self.frames_drawn += 1
+            self._count_frame()
+            if self.show_hud and self.panel is not None:
+                self.panel.draw(self.fps, self.backend_label(), self.message)
+            self.draw_text_overlays(with_hud=self.show_hud and self.panel is None)
+            self.check_gl("drawing the HUD")
+
+        def _count_frame(self) -> None:
+            """The FPS counter: frames over each second of wall time."""
+            self._frames += 1
+            now = time.perf_counter()
+            if now - self._fps_clock >= 1.0:
+                self.fps = self._frames / (now - self._fps_clock)
+                self.fps_samples.append(self.fps)
+                self._frames, self._fps_clock = 0, now
+                if self.print_fps:
+                    print(f"fps {self.fps:.1f}", flush=True)
+
+        print_fps = False
+
+        def screenshot(self) -> Path | None:
+            """Save the last frame (without the HUD) as a PNG, and say where; returns its path
+            (None before the first frame)."""
+            if self._backend is None:
+                return None
+            path = (self.screenshots / f"screenshot_{time.strftime('%Y%m%d_%H%M%S')}.png")
+            save_image(self._backend.read_color(), path)
+            self.say(f"screenshot saved to {path}")
+            print(f"engine: screenshot saved to {path.resolve()}", file=sys.stderr)
+            return path
+
+        def close(self):
+            if self.panel is not None:
+                self.switch_to()
+                self.panel.close()
+                self.panel = None
+            super().close()
+
+    return SceneWindow
+
+
+def run(scene, backend: str = "gl", quit_after: float | None = None,
+        options: RenderOptions | None = None, t: float = 0.0, paused: bool = False,
+        size: tuple[int, int] | None = None, print_fps: bool = False, panel: bool = True,
+        vsync: bool = False) -> dict:
+    """Open the window and run until it is closed (or for ``quit_after`` seconds), starting
+    with ``options`` (the keys toggle them).  Says on stderr which backend runs and why.
+    Returns {'backend', 'frames', 'seconds', 'fps_median'}; raises WindowGLError when the window cannot
+    draw."""
+    import pyglet
+
+    window = make_window_class()(scene, backend, options=options, t=t, paused=paused,
+                                 size=size, panel=panel)
+    window.set_vsync(vsync)
+    window.print_fps = print_fps
+    print(f"engine: {window.backend_note}", file=sys.stderr)
+    if window.panel_note:
+        print(f"engine: {window.panel_note.split(': ')[0]}; showing the text HUD",
+              file=sys.stderr)
+    pyglet.clock.schedule(window.step)  # every frame: motion as smooth as the frame rate
+    if quit_after is not None:
+        pyglet.clock.schedule_once(lambda dt: window.close(), quit_after)
+    try:
+        pyglet.app.run(interval=0 if not vsync else 1 / 60)
+    except BaseException:
+        window.close()
+        raise
+    finally:
+        pyglet.clock.unschedule(window.step)
+    samples = window.fps_samples
+    return {"backend": window.backend_label(), "frames": window.frames_drawn,
+            "seconds": len(samples),
+            "fps_median": statistics.median(samples) if samples else None}

@@ -1,0 +1,49 @@
+"""The window's text overlays: the HUD (when the Menu panel is off or not installed), the F1 help,
+and short messages such as where a screenshot went."""
+
+from __future__ import annotations
+
+import time
+
+from engine.window.keys import HELP
+
+MESSAGE_SECONDS = 4.0
+
+
+class TextOverlays:
+    """pyglet labels drawn over the frame (mixed into the pyglet window)."""
+
+    def init_overlays(self, panel_hint: str) -> None:
+        import pyglet
+
+        self.hud = pyglet.text.Label("", x=8, y=8, font_size=11, multiline=True, width=900,
+                                     anchor_y="bottom")
+        self.help = pyglet.text.Label(HELP, x=8, y=self.height - 8, font_size=10,
+                                      multiline=True, width=900, anchor_y="top",
+                                      font_name="monospace")
+        self.panel_hint = panel_hint  # how to get the panel ('' when it is there)
+        self._message, self._message_until = "", 0.0
+
+    def say(self, message: str) -> None:
+        """Show ``message`` in the HUD or the panel for a few seconds."""
+        self._message, self._message_until = message, time.monotonic() + MESSAGE_SECONDS
+
+    @property
+    def message(self) -> str:
+        return self._message if time.monotonic() < self._message_until else ""
+
+    def hud_text(self) -> str:
+        lines = self.status_lines(self.fps, self.backend_label())
+        if self.message:
+            lines.append(self.message)
+        if self.panel_hint:
+            lines.append(f"for the Menu panel: {self.panel_hint}")
+        return "\n".join(lines)
+
+    def draw_text_overlays(self, with_hud: bool) -> None:
+        if with_hud:
+            self.hud.text = self.hud_text()
+            self.hud.draw()
+        if self.show_help:
+            self.help.y = self.get_size()[1] - 8
+            self.help.draw()

@@ -1,0 +1,193 @@
+"""The Menu panel: the original engine's Dear ImGui window, and what users of engines expect
+beyond it.
+
+The original's "Menu" showed the frame rate, rendered / total entities, the selected entity's
+name, six "Render Options" checkboxes and a "Camera Options" position field.  This one adds
+levels of detail, the shading and texture-filter modes, a time slider with pause and speed, and
+the scene's named entities as a list: clicking one selects it as picking does.
+
+Dear ImGui comes from ``imgui-bundle`` (the ``panel`` extra) and draws through its pyglet
+backend in the window's own GL context.  Where it is not installed the window keeps its text HUD
+and says how to get the panel (``available``).  The window asks ``wants_mouse`` and
+``wants_keyboard`` before acting on an event, so a click on the panel never picks through it and
+keys typed into a field never move the camera.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS
+from engine.window.view import TIME_SCALES, longest_period
+
+INSTALL_HINT = "pip install 'cg-scene-engine[panel]'"
+#: the original's six Render Options: (label, the window's toggle, whether it is on)
+RENDER_OPTIONS = (
+    ("fill polygons", "toggle_fill", lambda w: w.filled()),
+    ("back-face culling", "toggle_cull", lambda w: w.options.cull_back),
+    ("axes", "toggle_axes", lambda w: w.options.axes),
+    ("bounding spheres", "toggle_bounds", lambda w: w.options.bounds),
+    ("animation lines", "toggle_curves", lambda w: w.options.curves),
+    ("normals", "toggle_normals", lambda w: w.options.normals),
+    ("levels of detail", "toggle_lod", lambda w: w.options.lod),
+)
+LIST_ROWS = 8
+
+
+def available(headless: bool = False) -> str:
+    """'' when the panel can be shown, else why not (with how to get it)."""
+    if headless:  # PyOpenGL must speak EGL to a headless pyglet window's context
+        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    try:
+        import OpenGL
+
+        # the window reads the GL error flag once a frame (present.check_gl); PyOpenGL's check
+        # after every call would only slow the panel and raise errors of its own kind
+        OpenGL.ERROR_CHECKING = False
+        from imgui_bundle import imgui  # noqa: F401
+        from imgui_bundle.python_backends import pyglet_backend  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - missing, or PyOpenGL missing or broken
+        return f"the Menu panel needs imgui-bundle and PyOpenGL ({INSTALL_HINT}): " \
+               f"{type(exc).__name__}: {exc}"
+    return ""
+
+
+class MenuPanel:
+    """The panel of one window: ``draw()`` once a frame, after the scene."""
+
+    def __init__(self, window):
+        from imgui_bundle import imgui
+        from imgui_bundle.python_backends import pyglet_backend
+
+        self.imgui, self.window = imgui, window
+        self.context = imgui.create_context()
+        imgui.set_current_context(self.context)  # create_context does so only for the first
+        imgui.get_io().set_ini_filename("")  # never write imgui.ini into the user's folder
+        style = imgui.get_style()  # compact: the whole panel fits a 512-pixel-high window
+        style.item_spacing, style.frame_padding = (6.0, 3.0), (4.0, 2.0)
+        window.switch_to()
+        self.renderer = pyglet_backend.create_renderer(window)
+        self.rects: dict[str, tuple[float, float, float, float]] = {}  # label -> x0 y0 x1 y1
+        self.names = sorted(((name, e) for e, name in window.scene.name_of.items() if name),
+                            key=lambda item: item[0].lower())
+        self.period = max(longest_period(window.scene), 1.0)
+        self._clock = time.perf_counter()
+
+    # ----------------------------------------------------------- what the window asks
+
+    def wants_mouse(self) -> bool:
+        self.imgui.set_current_context(self.context)
+        return bool(self.imgui.get_io().want_capture_mouse)
+
+    def wants_keyboard(self) -> bool:
+        self.imgui.set_current_context(self.context)
+        return bool(self.imgui.get_io().want_capture_keyboard)
+
+    def close(self) -> None:
+        self.imgui.set_current_context(self.context)
+        self.renderer.shutdown()
+        self.imgui.destroy_context(self.context)
+
+    # ----------------------------------------------------------- drawing
+
+    def draw(self, fps: float, backend: str, message: str = "") -> None:
+        imgui = self.imgui
+        imgui.set_current_context(self.context)
+        now = time.perf_counter()
+        imgui.get_io().delta_time = max(now - self._clock, 1e-4)
+        self._clock = now
+        imgui.new_frame()
+        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_bg_alpha(0.85)
+        expanded, _ = imgui.begin("Menu", None, imgui.WindowFlags_.always_auto_resize)
+        if expanded:
+            self._contents(fps, backend, message)
+        self._mark("Menu", window=True)
+        imgui.end()
+        imgui.render()
+        self.renderer.render(imgui.get_draw_data())
+
+    def _mark(self, label: str, window: bool = False) -> None:
+        """Keep where a widget (or the panel) was drawn, in window pixels from the top left:
+        for the tests that click it and the window test that masks it."""
+        imgui = self.imgui
+        if window:
+            (x, y), (w, h) = imgui.get_window_pos(), imgui.get_window_size()
+            self.rects[label] = (x, y, x + w, y + h)
+        else:
+            lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+            self.rects[label] = (lo.x, lo.y, hi.x, hi.y)
+
+    def _contents(self, fps: float, backend: str, message: str) -> None:
+        imgui, win = self.imgui, self.window
+        scene = win.scene
+        imgui.text(f"FPS {fps:.0f}   ({backend} backend)")
+        imgui.text(f"rendered / total entities: {scene.drawn_models} / {scene.total_models}")
+        imgui.text(f"selected: {win.picked or '(none)'}")
+        if message:
+            imgui.text_colored((1.0, 0.85, 0.3, 1.0), message)
+        if self._header("Render Options", opened=True):
+            for label, toggle, is_on in RENDER_OPTIONS:
+                changed, _ = imgui.checkbox(label, is_on(win))
+                self._mark(label)
+                if changed:
+                    getattr(win, toggle)()
+            self._choice("shading", SHADING_MODES, "shading")
+            self._choice("texture filter", TEXTURE_FILTERS, "texture_filter")
+        if self._header("Camera Options", opened=True):
+            for label, attr in (("position", "position"), ("look at", "look_at")):
+                value = [float(v) for v in getattr(scene.camera, attr)]
+                changed, value = imgui.input_float3(label, value, "%.3f")
+                self._mark(label)
+                if changed:
+                    win.move_camera(**{attr: value})
+        if self._header("Time"):
+            changed, t = imgui.slider_float("t (s)", win.t, 0.0, self.period, "%.2f")
+            self._mark("t (s)")
+            if changed:
+                win.t = float(t)
+            changed, _ = imgui.checkbox("pause", win.paused)
+            self._mark("pause")
+            if changed:
+                win.toggle_pause()
+            imgui.same_line()
+            labels = [f"x{s:g}" for s in TIME_SCALES]
+            imgui.set_next_item_width(90)
+            changed, index = imgui.combo("speed", win.scale_index, labels)
+            self._mark("speed")
+            if changed:
+                win.scale_index = index
+        if self.names and self._header(f"Entities ({len(self.names)} named)"):
+            self._entity_list()
+
+    def _header(self, label: str, opened: bool = False) -> bool:
+        imgui = self.imgui
+        shown = imgui.collapsing_header(label, imgui.TreeNodeFlags_.default_open if opened else 0)
+        self._mark(label)
+        return shown
+
+    def _choice(self, label: str, choices: tuple, attr: str) -> None:
+        imgui, options = self.imgui, self.window.options
+        imgui.set_next_item_width(120)
+        changed, index = imgui.combo(label, choices.index(getattr(options, attr)), list(choices))
+        self._mark(label)
+        if changed:
+            setattr(options, attr, choices[index])
+
+    def _entity_list(self) -> None:
+        """The named entities, drawn only where the list shows them (4016 names cost nothing)."""
+        imgui, win = self.imgui, self.window
+        height = imgui.get_text_line_height_with_spacing() * min(LIST_ROWS, len(self.names)) + 8
+        if imgui.begin_list_box("##entities", (260, height)):
+            clipper = imgui.ListClipper()
+            clipper.begin(len(self.names))
+            while clipper.step():
+                for name, entity in self.names[clipper.display_start:clipper.display_end]:
+                    imgui.push_id(int(entity))
+                    clicked, _ = imgui.selectable(name, win.selected == entity)
+                    self._mark(f"entity:{name}")
+                    imgui.pop_id()
+                    if clicked:
+                        win.select(entity)
+            imgui.end_list_box()
