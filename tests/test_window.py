@@ -343,6 +343,8 @@ def test_panel_checkboxes_toggle_and_never_pick_through(window_class, close_scen
                  "normals": lambda: win.options.normals,
                  "levels of detail": lambda: win.options.lod,
                  "fill polygons": lambda: win.filled()}  # last: wireframe leaves gaps
+        if backend == "soft":  # the panel is the same; a soft frame of this size costs 0.3 s
+            flags = {k: flags[k] for k in ("axes", "fill polygons")}
         for label, state in flags.items():
             before = state()
             x, y = _click(win, label)
@@ -370,10 +372,19 @@ def test_panel_lists_named_entities_and_a_click_selects(window_class, close_scen
         _settle(win)
         header = next(label for label in win.panel.rects if label.startswith("Entities"))
         _click(win, header)
+        _settle(win)  # the panel grows to show the list
         _click(win, "entity:another")
         assert win.picked == "another" and win.selected == next(
             e for e, n in close_scene.name_of.items() if n == "another")
         assert "selected: another" in win.hud_text()
+        _click(win, "filter")
+        for char in "BAL":  # case does not matter
+            win.dispatch_event("on_text", char)
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_draw")
+        listed = {label for label in win.panel.rects if label.startswith("entity:")}
+        assert listed == {"entity:the ball"}
+        assert win.held == set()  # "A" typed into the filter walked nothing
     finally:
         win.close()
 

@@ -16,8 +16,8 @@ from __future__ import annotations
 #: (keys, what they do): the help overlay, ``engine run --help`` and the README's table.
 BINDINGS = (
     ("arrows, mouse drag", "orbit (orbital, third-person) or look around (free)"),
-    ("[ and /, + and -, mouse wheel", "zoom in / out"),
-    ("W A S D, Space, Shift", "move (free camera) or walk the player (third-person); up / down"),
+    ("[ /, + -, mouse wheel", "zoom in / out"),
+    ("W A S D, Space, Shift", "move (free camera) or walk the player (third-person), up, down"),
     ("click", "pick: select the object under the cursor"),
     ("F", "fill / wireframe"),
     ("C", "back-face culling"),

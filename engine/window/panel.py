@@ -16,6 +16,7 @@ keys typed into a field never move the camera.
 from __future__ import annotations
 
 import os
+import re
 import time
 
 from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS
@@ -53,6 +54,11 @@ def available(headless: bool = False) -> str:
     return ""
 
 
+def _natural(name: str) -> list:
+    """Sort key: "Asteroid 2" before "Asteroid 10"."""
+    return [int(part) if part.isdigit() else part.lower() for part in re.split(r"(\d+)", name)]
+
+
 class MenuPanel:
     """The panel of one window: ``draw()`` once a frame, after the scene."""
 
@@ -70,7 +76,8 @@ class MenuPanel:
         self.renderer = pyglet_backend.create_renderer(window)
         self.rects: dict[str, tuple[float, float, float, float]] = {}  # label -> x0 y0 x1 y1
         self.names = sorted(((name, e) for e, name in window.scene.name_of.items() if name),
-                            key=lambda item: item[0].lower())
+                            key=lambda item: _natural(item[0]))
+        self.filter, self._shown = "", self.names
         self.period = max(longest_period(window.scene), 1.0)
         self._clock = time.perf_counter()
 
@@ -97,6 +104,7 @@ class MenuPanel:
         now = time.perf_counter()
         imgui.get_io().delta_time = max(now - self._clock, 1e-4)
         self._clock = now
+        self.rects = {}
         imgui.new_frame()
         imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
@@ -176,14 +184,23 @@ class MenuPanel:
             setattr(options, attr, choices[index])
 
     def _entity_list(self) -> None:
-        """The named entities, drawn only where the list shows them (4016 names cost nothing)."""
+        """The named entities, filtered by what is typed above them, drawn only where the list
+        shows them (4016 names cost nothing)."""
         imgui, win = self.imgui, self.window
-        height = imgui.get_text_line_height_with_spacing() * min(LIST_ROWS, len(self.names)) + 8
+        imgui.set_next_item_width(200)
+        changed, self.filter = imgui.input_text("filter", self.filter)
+        self._mark("filter")
+        if changed:
+            wanted = self.filter.lower()
+            self._shown = [item for item in self.names if wanted in item[0].lower()]
+        shown = self._shown
+        rows = max(1, min(LIST_ROWS, len(shown)))
+        height = imgui.get_text_line_height_with_spacing() * rows + 8
         if imgui.begin_list_box("##entities", (260, height)):
             clipper = imgui.ListClipper()
-            clipper.begin(len(self.names))
+            clipper.begin(len(shown))
             while clipper.step():
-                for name, entity in self.names[clipper.display_start:clipper.display_end]:
+                for name, entity in shown[clipper.display_start:clipper.display_end]:
                     imgui.push_id(int(entity))
                     clicked, _ = imgui.selectable(name, win.selected == entity)
                     self._mark(f"entity:{name}")
