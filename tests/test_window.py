@@ -460,3 +460,53 @@ def test_help_overlay_run_help_and_readme_list_the_same_keys():
         assert f"| {keys_label} | {what} |" in table, keys_label
         assert " ".join(f"{keys_label} {what}".split()) in help_out
         assert keys_label in HELP and what in HELP
+
+
+def test_panel_modes_time_slider_pause_and_speed(window_class, close_scene):
+    _panel_or_skip()
+    win = open_window(window_class, close_scene, "gl", visible=False)
+    try:
+        _settle(win)
+        for label, attr, choice in (("shading", "shading", "gouraud"),
+                                    ("texture filter", "texture_filter", "nearest")):
+            _click(win, label)
+            _settle(win)  # the drop-down takes its place
+            _click(win, f"{label}:{choice}")
+            _settle(win)
+            assert getattr(win.options, attr) == choice
+        _click(win, "Time")
+        _settle(win)
+        _click(win, "pause")
+        assert win.paused
+        _click(win, "t (s)", at=0.2)  # the rect holds the slider and its label
+        early = win.t
+        _click(win, "t (s)", at=0.5)
+        t = win.t
+        assert 0.05 * win.panel.period < early < t < win.panel.period
+        win.step(1.0)
+        assert win.t == t  # paused
+        _click(win, "pause")
+        _click(win, "speed")
+        _settle(win)
+        _click(win, "speed:x4")
+        assert win.time_scale == 4.0
+        win.step(0.5)
+        assert win.t == pytest.approx(t + 2.0)
+    finally:
+        win.close()
+
+
+def test_without_imgui_the_text_hud_says_how_to_get_the_panel(window_class, scene, monkeypatch):
+    from engine.window import panel
+
+    monkeypatch.setattr(panel, "available", lambda headless=False: "the Menu panel needs "
+                        "imgui-bundle and PyOpenGL (pip install 'cg-scene-engine[panel]'): "
+                        "ModuleNotFoundError: No module named 'imgui_bundle'")
+    win = open_window(window_class, scene, "soft", visible=False)
+    try:
+        assert win.panel is None
+        win.dispatch_event("on_draw")
+        assert "for the Menu panel: pip install 'cg-scene-engine[panel]'" in win.hud_text()
+        assert "entities drawn" in win.hud_text()
+    finally:
+        win.close()

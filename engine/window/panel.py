@@ -160,12 +160,17 @@ class MenuPanel:
             if changed:
                 win.toggle_pause()
             imgui.same_line()
-            labels = [f"x{s:g}" for s in TIME_SCALES]
             imgui.set_next_item_width(90)
-            changed, index = imgui.combo("speed", win.scale_index, labels)
-            self._mark("speed")
-            if changed:
-                win.scale_index = index
+            labels = [f"x{s:g}" for s in TIME_SCALES]
+            opened = imgui.begin_combo("speed", labels[win.scale_index])
+            if not opened:
+                self._mark("speed")
+            if opened:
+                for index, label in enumerate(labels):
+                    if imgui.selectable(label, index == win.scale_index)[0]:
+                        win.scale_index = index
+                    self._mark(f"speed:{label}")
+                imgui.end_combo()
         if self.names and self._header(f"Entities ({len(self.names)} named)"):
             self._entity_list()
 
@@ -176,12 +181,19 @@ class MenuPanel:
         return shown
 
     def _choice(self, label: str, choices: tuple, attr: str) -> None:
+        """A drop-down of a render option's choices (each item's place kept as label:choice)."""
         imgui, options = self.imgui, self.window.options
         imgui.set_next_item_width(120)
-        changed, index = imgui.combo(label, choices.index(getattr(options, attr)), list(choices))
-        self._mark(label)
-        if changed:
-            setattr(options, attr, choices[index])
+        current = getattr(options, attr)
+        opened = imgui.begin_combo(label, current)
+        if not opened:  # once open, the last item is the popup's
+            self._mark(label)
+        if opened:
+            for choice in choices:
+                if imgui.selectable(choice, choice == current)[0]:
+                    setattr(options, attr, choice)
+                self._mark(f"{label}:{choice}")
+            imgui.end_combo()
 
     def _entity_list(self) -> None:
         """The named entities, filtered by what is typed above them, drawn only where the list
