@@ -31,15 +31,20 @@ def window_class():
     return cls
 
 
+def ball_scene(folder, world: str):
+    """A scene of ``world`` (XML) whose models are ball.3d, a 16 x 8 sphere, written there."""
+    write_3d(folder / "ball.3d", default_registry().get("sphere")(radius=1, slices=16, stacks=8))
+    (folder / "s.xml").write_text(world)
+    return load_scene(folder / "s.xml")
+
+
 @pytest.fixture
 def scene(tmp_path):
-    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=16, stacks=8))
-    (tmp_path / "s.xml").write_text(
+    return ball_scene(tmp_path,
         "<world><window width='64' height='48'/><camera><position x='0' y='0' z='6'/>"
         "<lookAt x='0' y='0' z='0'/></camera><lights><light type='directional' dirX='0' "
         "dirY='0' dirZ='1'/></lights><group><transform><rotate time='4' x='0' y='1' z='0'/>"
         "</transform><models><model file='ball.3d' name='the ball'/></models></group></world>")
-    return load_scene(tmp_path / "s.xml")
 
 
 def open_window(cls, *args, **kwargs):
@@ -320,14 +325,12 @@ def _click(win, label, at: float = 0.5):
 @pytest.fixture
 def close_scene(tmp_path):
     """The ball seen from close up: it fills the window, so every click would pick it."""
-    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=16, stacks=8))
-    (tmp_path / "s.xml").write_text(
+    return ball_scene(tmp_path,
         "<world><window width='480' height='520'/><camera><position x='0' y='0' z='1.25'/>"
         "<lookAt x='0' y='0' z='0'/><projection fov='60' near='0.1' far='10'/></camera>"
         "<lights><light type='directional' dirX='0' dirY='0' dirZ='1'/></lights><group>"
         "<models><model file='ball.3d' name='the ball'/><model file='ball.3d' name='another'/>"
         "</models></group></world>")
-    return load_scene(tmp_path / "s.xml")
 
 
 @pytest.mark.parametrize("backend", ["gl", "soft"])
