@@ -109,6 +109,7 @@ def image_format(path: str | os.PathLike) -> str:
     for a suffix Pillow cannot write."""
     from PIL import Image
 
+    Image.init()  # Image.SAVE is filled by the plugins (PNG alone would find it empty)
     suffix = os.path.splitext(os.fspath(path))[1].lower()
     fmt = Image.registered_extensions().get(suffix) if suffix else "PNG"
     if fmt not in Image.SAVE:
