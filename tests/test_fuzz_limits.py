@@ -170,8 +170,9 @@ def test_devices_and_folders_named_by_a_scene_are_refused_without_reading(tmp_pa
     for body, fragment in [
         ('<xmls><xml file="/dev/zero"/></xmls>', "'/dev/zero' is not a regular file"),
         ('<group file="."/>', "is not a regular file"),
-        ('<group><models><model file="/dev/zero"/></models></group>', "file '/dev/zero' not found"),
-        ('<group><models><model file="."/></models></group>', "file '.' not found"),
+        ('<group><models><model file="/dev/zero"/></models></group>',
+         "file '/dev/zero' cannot be read (/dev/zero: a character device"),
+        ('<group><models><model file="."/></models></group>', ": a directory; tried:"),
     ]:
         (tmp_path / "scene.xml").write_text(f"<world>{body}</world>")
         tracemalloc.start()

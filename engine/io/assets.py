@@ -7,13 +7,17 @@ model used by 4000 entities is read once, and nothing the scene does not name is
 
 from __future__ import annotations
 
+import errno
 import logging
 import os
+import stat
 from pathlib import Path
 
 import numpy as np
 
 from engine.core.errors import EngineError, FormatError
+from engine.io.inputs import describe_kind as _kind
+from engine.io.inputs import open_input
 from engine.io.obj_read import read_obj
 from engine.io.scene_desc import AssetRef
 
@@ -21,13 +25,25 @@ log = logging.getLogger("engine.io")
 
 
 def resolve(ref: AssetRef, search: list[Path]) -> Path:
-    """The existing file ``ref`` names.  Raises FormatError listing every path tried."""
+    """The existing regular file ``ref`` names.  Raises FormatError listing every path tried,
+    and what was wrong where something was there (a FIFO, a folder, a name too long)."""
     written = Path(ref.path)
     tried = [written] if written.is_absolute() else [ref.base / written, *(d / written for d in search)]
+    found = []
     for candidate in tried:
-        if candidate.is_file():
+        try:
+            mode = candidate.stat().st_mode
+        except OSError as exc:  # missing, or a name too long, a folder we may not search
+            if exc.errno not in (errno.ENOENT, errno.ENOTDIR):
+                found.append(f"{candidate}: {exc.strerror}")
+            continue
+        if stat.S_ISREG(mode):
             return candidate
-    shown = ", ".join(str(p) for p in tried)
+        found.append(f"{candidate}: {_kind(mode)}")
+    shown = ", ".join(str(p) for p in dict.fromkeys(tried))
+    if found:
+        raise FormatError(f"file '{ref.path}' cannot be read ({'; '.join(found)}; tried: "
+                          f"{shown})", ref.pos)
     raise FormatError(f"file '{ref.path}' not found (tried: {shown})", ref.pos)
 
 
@@ -55,7 +71,8 @@ def read_texture(path: Path) -> np.ndarray:
         with warnings.catch_warnings():
             # the sizes are checked here; Pillow's bomb warning would be a multi-line duplicate
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            with Image.open(path) as img:
+            handle, _ = open_input(path)  # a FIFO or a device is refused, never waited on
+            with handle, Image.open(handle) as img:
                 rgba = np.asarray(_decode_within_limits(img, path))
     except Image.DecompressionBombError:
         raise FormatError(f"image is too large to decode (more than {MAX_TEXTURE_PIXELS:,} "

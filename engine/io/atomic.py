@@ -79,11 +79,12 @@ def atomic_output(path: str | os.PathLike, mode: str = "wb"):
             a block device or a socket.  Checked when the context is entered, before any work.
     """
     shown = Path(path)
-    target = _resolve(shown)
     try:
-        existing = os.stat(target)
-    except FileNotFoundError:
-        existing = None
+        target = _resolve(shown)
+        try:
+            existing = os.stat(target)
+        except FileNotFoundError:
+            existing = None
     except OSError as exc:  # a name too long, a loop of links, a folder we may not search
         raise UsageError(f"cannot write {shown}: {exc.strerror or exc}") from None
     if existing is not None:

@@ -32,6 +32,7 @@ import numpy as np
 from engine.core.errors import FormatError, SourcePos
 from engine.core.mesh import MeshData
 from engine.core.normals import normalize, vertex_normals
+from engine.io.inputs import open_input, read_at_most
 
 log = logging.getLogger("engine.io")
 
@@ -44,6 +45,10 @@ _FLOAT_STATEMENTS = {
     "vt": ((1, 2, 3), 2, "1 to 3 texture coordinates 'vt u v [w]'"),
     "vn": ((3,), 3, "3 components 'vn x y z'"),
 }
+
+#: Model files larger than this are refused before they are read (a 1000 x 1000 sphere is
+#: 195 MiB; parsing takes several times the file in memory).
+MAX_MODEL_BYTES = 1024 * 2**20
 
 
 class _Block:
@@ -64,8 +69,12 @@ def read_obj(path: str | os.PathLike) -> MeshData:
     """
     name = os.fspath(path)
     try:
-        with open(name, "rb") as handle:
-            data = handle.read()
+        handle, size = open_input(name)  # a FIFO or a device is refused, never waited on
+        with handle:
+            if size > MAX_MODEL_BYTES:
+                raise FormatError(f"model file is too large ({size / 2**20:,.0f} MiB; the limit "
+                                  f"is {MAX_MODEL_BYTES // 2**20} MiB)", SourcePos(name))
+            data = read_at_most(handle, size, MAX_MODEL_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read model: {exc.strerror}", SourcePos(name)) from None
     return parse_obj(data.decode("utf-8", "replace"), name)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.core.errors import FormatError, SourcePos
+from engine.io.inputs import open_input, read_at_most
 
 #: Refuse absurd counts before allocating anything (the teapot has 32 patches, 290 points).
 MAX_PATCHES = 1_000_000
@@ -48,10 +49,9 @@ def read_patch(path: str | os.PathLike) -> PatchSet:
     """Read a ``.patch`` file.  Raises FormatError (unreadable file or bad line)."""
     name = os.fspath(path)
     try:
-        with open(name, "rb") as handle:
-            if not os.path.isfile(name):  # /dev/zero, a fifo, a folder: not read at all
-                raise FormatError("is not a regular file", SourcePos(name))
-            data = handle.read(MAX_PATCH_BYTES + 1)
+        handle, size = open_input(name)  # /dev/zero, a FIFO, a folder: refused, never waited on
+        with handle:
+            data = read_at_most(handle, size, MAX_PATCH_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read patch file: {exc.strerror}", SourcePos(name)) from None
     if len(data) > MAX_PATCH_BYTES:

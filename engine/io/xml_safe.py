@@ -27,6 +27,7 @@ import numpy as np
 from lxml import etree
 
 from engine.core.errors import FormatError, SourcePos
+from engine.io.inputs import open_input, read_at_most
 
 MAX_XML_BYTES = 256 * 1024 * 1024
 _MIB = 1024 * 1024
@@ -66,33 +67,18 @@ def read_xml_bytes(path: str | os.PathLike, pos: SourcePos | None = None,
     name = os.fspath(path)
     where = pos or SourcePos(name)
     try:
-        size = os.stat(name).st_size
-        if size > MAX_XML_BYTES:
-            raise FormatError(f"{what} '{name}' is too large ({size / _MIB:.0f} MiB; the limit is "
-                              f"{MAX_XML_BYTES // _MIB} MiB)", where)
-        with open(name, "rb") as handle:
-            data = _read_at_most(handle, size, MAX_XML_BYTES + 1)
+        handle, size = open_input(name)  # a FIFO or a device is refused, never waited on
+        with handle:
+            if size > MAX_XML_BYTES:
+                raise FormatError(f"{what} '{name}' is too large ({size / _MIB:.0f} MiB; the "
+                                  f"limit is {MAX_XML_BYTES // _MIB} MiB)", where)
+            data = read_at_most(handle, size, MAX_XML_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read {what} '{name}': {exc.strerror}", where) from None
     if len(data) > MAX_XML_BYTES:
         raise FormatError(f"{what} '{name}' is too large (the limit is "
                           f"{MAX_XML_BYTES // _MIB} MiB)", where)
     return data
-
-
-def _read_at_most(handle, expected: int, limit: int) -> bytes:
-    """At most ``limit`` bytes of ``handle``: the ``expected`` size (the file's st_size) and one
-    more in one read, then 1 MiB at a time (a pipe, a growing file).  ``read(limit)`` would make
-    a ``limit``-byte buffer for every file, however small."""
-    parts, total, want = [], 0, min(expected, limit - 1) + 1
-    while total < limit:
-        chunk = handle.read(min(want, limit - total))
-        if not chunk:
-            break
-        parts.append(chunk)
-        total += len(chunk)
-        want = _MIB
-    return b"".join(parts)
 
 
 def to_bytes(source: str | bytes | bytearray | memoryview) -> bytes:
