@@ -143,3 +143,25 @@ def test_a_released_context_is_not_left_current():
     assert context._current_egl_context() == other.extra["egl"]
     context.release_context(other)
     assert context._current_egl_context() in (None, 0)
+
+
+def test_gl_draws_a_scene_with_empty_models_as_soft_does(tmp_path):
+    """A valid OBJ with vertices and no faces, and an empty .3d, are models that validate
+    accepts: gl skips them (GL refuses empty buffers) and draws the rest as soft does."""
+    from generator.cli import main as generator_main
+
+    (tmp_path / "no_faces.3d").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    (tmp_path / "empty.3d").write_text("")
+    assert generator_main(["box", "1", "1", str(tmp_path / "box.3d")]) == 0
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='64' height='48'/><camera><position x='2' y='2' z='3'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='1' posY='2' "
+        "posZ='3'/></lights><group><models><model file='no_faces.3d'/><model file='empty.3d'/>"
+        "<model file='box.3d'/></models></group></world>")
+    images = {}
+    for backend in ("gl", "soft"):
+        scene = load_scene(tmp_path / "s.xml")
+        images[backend] = render(scene, 0.0, backend=backend)
+        scene.close()
+    assert images["gl"].max() > 100  # the box is there
+    assert metrics.mae(images["gl"], images["soft"]) <= 0.5

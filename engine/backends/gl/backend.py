@@ -97,6 +97,9 @@ class GLBackend(Backend):
         ctx = self.ctx
         self.meshes = []
         for mesh in meshes:
+            if mesh.vertex_count == 0 or mesh.triangle_count == 0:
+                self.meshes.append(None)  # nothing to draw, and GL refuses empty buffers
+                continue
             n = mesh.vertex_count
             data = np.zeros((n, 8), dtype=np.float32)
             data[:, 0:3] = mesh.positions
@@ -182,6 +185,8 @@ class GLBackend(Backend):
         ctx.wireframe = not frame.filled
         lights = frame.lights
         for batch in frame.batches:
+            if self.meshes[batch.mesh] is None:  # an empty model: a valid file, no faces
+                continue
             vbo, ibo, _ = self.meshes[batch.mesh]
             models = batch.models.copy()
             models[:, :3, 3] -= eye
@@ -289,7 +294,7 @@ class GLBackend(Backend):
                         self._ids, self._depth, *self._programs.values(), *self.textures):
                 if obj is not None:
                     obj.release()
-            for vbo, ibo, _ in self.meshes:
+            for vbo, ibo, _ in filter(None, self.meshes):
                 vbo.release()
                 ibo.release()
         self.meshes, self.textures, self._programs = [], [], {}
