@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from engine import __version__
-from engine.core.console import KeptWarnings, configure_logging
+from engine.core.console import KeptWarnings, configure_logging, printable
 from engine.core.errors import EngineError
 
 
@@ -93,13 +93,14 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
 
 def cmd_info(args) -> int:
     scene, seconds, warnings = _load(args)
-    print(info_text(scene, seconds, warnings))
+    # names and paths come from files: each line printable, the report's own newlines kept
+    print("\n".join(printable(line) for line in info_text(scene, seconds, warnings).split("\n")))
     return 0
 
 
 def cmd_validate(args) -> int:
     scene, _, warnings = _load(args)
-    print(f"{args.scene}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models, "
+    print(f"{printable(str(args.scene))}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models, "
           f"{len(warnings)} warnings)")
     return 0
 
@@ -382,7 +383,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return command(args)
     except EngineError as exc:
-        print(f"engine: {exc}", file=sys.stderr)
+        print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # `engine info x.xml | head`: the reader left; nothing to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

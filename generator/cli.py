@@ -16,7 +16,7 @@ from __future__ import annotations
 import sys
 
 from engine import __version__
-from engine.core.console import configure_logging
+from engine.core.console import configure_logging, printable
 from engine.core.errors import BudgetError, EngineError, UsageError
 from engine.io.atomic import atomic_output
 from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
         print(generate(registry, name, words))
         return 0
     except EngineError as exc:
-        print(f"generator: {exc}", file=sys.stderr)
+        print(f"generator: {printable(str(exc))}", file=sys.stderr)
         return 2
     except MemoryError:
         print("generator: out of memory; nothing written (try a smaller tessellation)",

@@ -132,8 +132,15 @@ def test_position_only_model_has_no_normals_or_texcoords():
 def test_unknown_statements_warn_once(caplog):
     m = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\nf 1 2 3\n", "w.obj")
     assert m.triangle_count == 1
-    warnings = [r for r in caplog.records if "'l'" in r.getMessage()]
-    assert len(warnings) == 1 and "w.obj:4" in warnings[0].getMessage()
+    warnings = [r.getMessage() for r in caplog.records]
+    assert warnings == ["w.obj:4: ignored unsupported OBJ statements: l"]
+
+
+def test_a_text_with_no_obj_statement_is_not_a_model():
+    with pytest.raises(FormatError, match=r"^x.obj:2: not a model file"):
+        parse_obj("# a comment\nroot:x:0:0:root:/root:/bin/bash\n", "x.obj")
+    assert parse_obj("# only comments\n\n").triangle_count == 0  # empty, not foreign
+    assert parse_obj("o named\nusemtl m\n").triangle_count == 0
 
 
 def test_empty_file_is_an_empty_mesh():

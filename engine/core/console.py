@@ -8,7 +8,26 @@ warnings, and calling ``configure_logging`` twice adds nothing.
 from __future__ import annotations
 
 import logging
+import re
 import sys
+
+#: control characters (C0, DEL, C1), the bidirectional overrides and the line and paragraph
+#: separators: what could move the cursor, recolour the terminal or fake a line of output
+_UNPRINTABLE = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text: str) -> str:
+    """``text`` safe to print on one terminal line: every control character (newlines, ESC,
+    backspace...) written as its ``\\xNN`` / ``\\uNNNN`` escape.  Messages echo paths and
+    names taken from files; none of their bytes may drive the terminal."""
+    return _UNPRINTABLE.sub(lambda m: ascii(m.group())[1:-1], text)
+
+
+class _PrintableFormatter(logging.Formatter):
+    """``warning: message``, the message made printable."""
+
+    def format(self, record):
+        return f"warning: {printable(record.getMessage())}"
 
 
 class _CurrentStderr(logging.StreamHandler):
@@ -26,7 +45,7 @@ def configure_logging() -> None:
     root = logging.getLogger()
     if not any(isinstance(h, _CurrentStderr) for h in root.handlers):
         handler = _CurrentStderr()
-        handler.setFormatter(logging.Formatter("warning: %(message)s"))
+        handler.setFormatter(_PrintableFormatter())
         root.addHandler(handler)
     root.setLevel(logging.WARNING)
 

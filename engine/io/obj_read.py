@@ -6,8 +6,11 @@ Accepted (a superset of what the original engine read, so real-world OBJ files l
   ``vt u [v [w]]``, ``vn x y z`` (normalised on load);
 * ``f`` with 3 or more vertices (polygons are fan-triangulated), each ``v``, ``v/t``, ``v//n`` or
   ``v/t/n``, 1-based, negative = relative to the vertices defined so far;
-* comments, blank lines, leading whitespace, CRLF, and ``o g s usemtl mtllib`` (ignored); any other
-  statement is ignored with one warning per keyword.
+* comments, blank lines, leading whitespace, CRLF, and ``o g s usemtl mtllib`` (ignored); OBJ's
+  other statements (``vp``, ``l``, curves...) are ignored with one warning naming them, and other
+  lines with one warning counting them, never quoting them.  A file none of whose lines is an
+  OBJ statement is not a model ("not a model file"): a scene cannot turn ``/etc/passwd`` into
+  an empty model whose lines come back as warnings.
 
 OBJ indexes positions, texcoords and normals separately; GPUs want one index per vertex.  So each
 distinct (position, texcoord, normal) triple becomes one vertex, ordered by position index (a file
@@ -39,6 +42,11 @@ log = logging.getLogger("engine.io")
 #: Largest face index magnitude held (beyond it no file can define that many vertices).
 _MAX_INDEX = 2**62
 _IGNORED = frozenset({"o", "g", "s", "usemtl", "mtllib"})
+#: OBJ's other statements (free-form geometry, lines, points, display attributes): ignored with a
+#: warning that names them
+_UNSUPPORTED = frozenset("vp cstype deg bmat step curv curv2 surf parm trim hole scrv sp end "
+                         "con l p mg bevel c_interp d_interp lod shadow_obj trace_obj ctech "
+                         "stech maplib usemap".split())
 # keyword -> (accepted component counts, components kept, what to say when wrong)
 _FLOAT_STATEMENTS = {
     "v": ((3, 4, 6, 7), 3, "3 coordinates 'v x y z' (optionally w or r g b)"),
@@ -98,8 +106,12 @@ def parse_obj(text: str, name: str = "<string>") -> MeshData:
 
 
 def _split_statements(text: str, name: str) -> dict[str, _Block]:
+    """The statements by keyword.  A file none of whose lines is an OBJ statement is not a
+    model (a scene naming /etc/passwd must not load it as an empty model); warnings name only
+    OBJ's own keywords, never the file's other text."""
     blocks: dict[str, _Block] = {}
-    unknown: dict[str, int] = {}
+    unsupported: dict[str, int] = {}  # OBJ keywords this reader ignores -> first line
+    others, first_other, any_obj = 0, 0, False
     for lineno, line in enumerate(text.split("\n"), start=1):
         parts = line.split(None, 1)
         if not parts or parts[0][0] == "#":
@@ -107,16 +119,28 @@ def _split_statements(text: str, name: str) -> dict[str, _Block]:
         kw = parts[0]
         block = blocks.get(kw)
         if block is None:
-            if kw in _IGNORED:
+            if kw in _IGNORED or kw in _UNSUPPORTED:
+                any_obj = True
+                if kw in _UNSUPPORTED:
+                    unsupported.setdefault(kw, lineno)
                 continue
             if kw not in _FLOAT_STATEMENTS and kw != "f":
-                unknown.setdefault(kw, lineno)
+                others += 1
+                first_other = first_other or lineno
                 continue
             block = blocks[kw] = _Block()
         block.lines.append(lineno)
         block.rests.append(parts[1] if len(parts) > 1 else "")
-    for kw, first in unknown.items():
-        log.warning("%s:%d: ignored unsupported OBJ statement '%s'", name, first, kw[:20])
+    if others and not blocks and not any_obj:
+        raise FormatError("not a model file (no line is an OBJ statement such as 'v' or 'f')",
+                          SourcePos(name, first_other))
+    if unsupported:
+        log.warning("%s:%d: ignored unsupported OBJ statements: %s", name,
+                    min(unsupported.values()), ", ".join(sorted(unsupported)))
+    if others:
+        what = "lines that are not OBJ statements" if others > 1 else \
+            "line that is not an OBJ statement"
+        log.warning("%s:%d: ignored %d %s", name, first_other, others, what)
     return blocks
 
 
