@@ -25,6 +25,7 @@ from pathlib import Path
 from engine import __version__
 from engine.core.console import KeptWarnings, configure_logging, printable
 from engine.core.errors import EngineError
+from engine.core.textnum import is_integer, is_number
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -107,23 +108,29 @@ def cmd_validate(args) -> int:
 
 def _size(text: str) -> tuple[int, int]:
     w, sep, h = text.lower().partition("x")
-    if not (sep and w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
+    if not (sep and is_integer(w) and is_integer(h) and "-" not in text and int(w) > 0
+            and int(h) > 0):
         raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, e.g. 512x512, got '{text}'")
     return int(w), int(h)
 
 
 def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"time must be a number of seconds, got '{text}'") from None
+    if not is_number(text):
+        raise argparse.ArgumentTypeError(f"time must be a number of seconds, got '{text}'")
+    value = float(text)
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"time must be finite, got '{text}'")
     return value
 
 
+def _degrees(text: str) -> float:
+    if not is_number(text) or not math.isfinite(float(text)):
+        raise argparse.ArgumentTypeError(f"expected a finite number of degrees, got '{text}'")
+    return float(text)
+
+
 def _count(text: str) -> int:
-    if not text.isdigit() or int(text) < 1:
+    if not is_integer(text) or int(text) < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got '{text}'")
     return int(text)
 
@@ -351,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help="one JSON object instead of a table")
     bench.add_argument("--no-lod", action="store_true", help="always draw full meshes")
     _look_arguments(bench)
-    bench.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
+    bench.add_argument("--orbit", type=_degrees, default=0.0, metavar="DEG",
                        help="turn the camera DEG degrees about its lookAt point every frame "
                             "(a moving view: nothing cached per view survives)")
     timing = ("scene", "backend", "frames", "size", "no_lod", "orbit", "shading",
@@ -385,6 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     except EngineError as exc:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: outputs are atomic, so nothing half-written is left
+        print("\nengine: interrupted" if getattr(args, "frames", 1) > 1 else
+              "engine: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # `engine info x.xml | head`: the reader left; nothing to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 from engine.core.errors import UsageError
+from engine.core.textnum import is_integer, is_number
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,14 +52,13 @@ class Param:
         where = f"{primitive}: {self.name}"
         if self.kind == "int":
             text = word.strip()
-            if not text.lstrip("+-").isdigit():
+            if not is_integer(text):  # ASCII digits, one sign: not '+-5', '--5', '²'
                 raise UsageError(f"{where} must be an integer, got '{word}'")
             value = int(text)
         elif self.kind == "float":
-            try:
-                value = float(word)
-            except ValueError:
-                raise UsageError(f"{where} must be a number, got '{word}'") from None
+            if not is_number(word):  # float() also takes '1_0' and '٣'
+                raise UsageError(f"{where} must be a number, got '{word}'")
+            value = float(word)
             if not math.isfinite(value):
                 raise UsageError(f"{where} must be a finite number, got '{word}'")
         else:

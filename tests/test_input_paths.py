@@ -91,3 +91,112 @@ def test_names_too_long_are_one_line(folder):
                    "cannot write", "File name too long")
     one_error_line(run("engine.cli", "validate", f"{LONG}.xml", cwd=folder),
                    "File name too long")
+
+
+def test_unreadable_files_and_folders_are_one_line_as_another_user(tmp_path):
+    """As a user who may not read them (root reads everything): a model, an --assets folder,
+    the scene itself, a patch file; a texture is a warning and the fallback."""
+    import shutil
+    import tempfile
+
+    if os.geteuid() != 0 or shutil.which("setpriv") is None:
+        pytest.skip("needs root and setpriv to run as another user")
+    folder = Path(tempfile.mkdtemp())
+    try:
+        folder.chmod(0o755)
+        assert generator_main(["box", "1", "1", str(folder / "box.3d")]) == 0
+        shutil.copy(folder / "box.3d", folder / "secret.3d")
+        (folder / "secret.3d").chmod(0o600)
+        (folder / "private").mkdir(mode=0o700)
+        shutil.copy(folder / "box.3d", folder / "private" / "hidden.3d")
+        (folder / "private" / "teapot.patch").write_text("1\n")
+        from PIL import Image
+
+        Image.new("RGB", (4, 4)).save(folder / "t.png")
+        (folder / "t.png").chmod(0o600)
+        scenes = {"model": scene_with("secret.3d"), "assets": scene_with("hidden.3d"),
+                  "texture": scene_with("box.3d", "t.png"), "scene": scene_with("box.3d")}
+        for name, text in scenes.items():
+            (folder / f"{name}.xml").write_text(text)
+        (folder / "scene.xml").chmod(0o600)
+
+        def as_nobody(*argv):
+            return subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+                                   sys.executable, "-m", *argv], cwd=folder, env=ENV,
+                                  capture_output=True, text=True, timeout=60)
+
+        one_error_line(as_nobody("engine.cli", "validate", "model.xml"),
+                       "secret.3d: cannot read model: Permission denied")
+        one_error_line(as_nobody("engine.cli", "validate", "assets.xml", "--assets", "private"),
+                       "private/hidden.3d: Permission denied")
+        one_error_line(as_nobody("engine.cli", "validate", "scene.xml"),
+                       "cannot read scene file 'scene.xml': Permission denied")
+        one_error_line(as_nobody("generator.cli", "patch", "private/teapot.patch", "3", "/tmp/x"),
+                       "Permission denied")
+        done = as_nobody("engine.cli", "validate", "texture.xml")
+        assert done.returncode == 0 and "Permission denied" in done.stderr, done.stderr
+        assert "using the fallback texture" in done.stderr
+    finally:
+        shutil.rmtree(folder)
+
+
+@pytest.mark.parametrize("word", ["+-5", "--5", "²", "٣", "1_0", "0x10", "5.0", ""])
+def test_integer_arguments_are_ascii_digits_with_one_sign(word, capsys):
+    assert generator_main(["sphere", "1", word, "4", "out.3d"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "slices must be an integer" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv", [["render", "--size", "²x4"], ["render", "--time", "1_0"],
+                                  ["render", "--frames", "+-2"], ["bench", "--orbit", "٣"]])
+def test_engine_number_arguments_refuse_what_python_would_half_take(argv, capsys, folder):
+    from engine.cli import main
+
+    command, *flags = argv
+    extra = ["-o", str(folder / "x.png")] if command == "render" else []
+    assert main([command, str(folder / "s.xml"), *extra, *flags]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and "invalid" not in err
+
+
+@pytest.fixture(scope="module")
+def big_scene(tmp_path_factory):
+    """A scene that takes seconds to load and to draw: time for a Ctrl-C to land in the work."""
+    folder = tmp_path_factory.mktemp("big")
+    assert generator_main(["sphere", "1", "400", "400", str(folder / "ball.3d")]) == 0
+    (folder / "s.xml").write_text(
+        "<world><window width='256' height='256'/><camera><position x='0' y='0' z='4'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='2' posY='3' "
+        "posZ='4'/></lights><group><models><model file='ball.3d'/></models></group></world>")
+    return folder / "s.xml"
+
+
+@pytest.mark.parametrize("argv", [["info"], ["validate"], ["render", "-o", "anim.gif", "--frames",
+                                                          "500", "--backend", "soft"],
+                                  ["bench", "--frames", "100000", "--backend", "soft"]],
+                         ids=lambda a: a[0])
+def test_ctrl_c_in_every_engine_command_is_one_line_and_130(argv, big_scene):
+    import signal
+    import time
+
+    command, *flags = argv
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", command, str(big_scene), *flags],
+                            cwd=big_scene.parent, env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)  # past the imports, into the loading (or the frames)
+    if proc.poll() is not None:
+        pytest.fail(f"{command} finished before the Ctrl-C: make the scene bigger")
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "engine: interrupted"
+    assert not (big_scene.parent / "anim.gif").exists()
+
+
+def test_a_30_gb_sparse_model_is_refused_before_it_is_read(folder):
+    huge = folder / "huge.3d"
+    with open(huge, "wb") as handle:
+        handle.truncate(30 * 2**30)  # sparse: no disk used, 30 GiB to read
+    (folder / "s.xml").write_text(scene_with("huge.3d"))
+    one_error_line(run("engine.cli", "validate", "s.xml", cwd=folder),
+                   "model file is too large (30,720 MiB; the limit is 1024 MiB)")

@@ -164,3 +164,21 @@ def test_a_window_that_cannot_draw_says_so_and_exits_2(xserver, textured_scene, 
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith("engine: OpenGL error in the window while drawing") and \
         "GL_INVALID_FRAMEBUFFER_OPERATION" in last, done.stderr
+
+
+def test_ctrl_c_closes_the_window_in_one_line_and_130(xserver, textured_scene, tmp_path):
+    import signal
+
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "run", str(textured_scene),
+                             "--quit-after", "60"], env=xserver.env, cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        xserver.find_window("textures.xml")
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "engine: interrupted"
