@@ -15,9 +15,11 @@ Every command is a function ``(args) -> exit code`` registered by ``build_parser
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import math
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -376,6 +378,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the process is so that its clean-ups run as for Ctrl-C."""
+
+
+def _terminate(signum, frame):
+    raise _Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -387,18 +397,25 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     configure_logging()
+    previous = None
+    with contextlib.suppress(ValueError):  # not the main thread (a test): leave SIGTERM be
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return command(args)
     except EngineError as exc:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:  # Ctrl-C: outputs are atomic, so nothing half-written is left
-        print("\nengine: interrupted" if getattr(args, "frames", 1) > 1 else
-              "engine: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C or a kill: outputs are atomic, nothing is left
+        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        bar = command is cmd_render and args.frames > 1 and sys.stderr.isatty()
+        print(("\n" if bar else "") + f"engine: {what}", file=sys.stderr)  # off the progress bar
+        return 143 if isinstance(exc, _Terminated) else 130
     except BrokenPipeError:  # `engine info x.xml | head`: the reader left; nothing to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -83,7 +84,9 @@ def _check_kills(argv, folder: Path, outputs, complete, old=None, writing=_TMP) 
     each output holds before the run (then it must hold them still, or be complete)."""
     def reset():
         for p in folder.iterdir():
-            if p.name in outputs or _TMP.fullmatch(p.name):
+            if p.is_dir() and _TMP.fullmatch(p.name):  # the hidden folder of numbered frames
+                shutil.rmtree(p)
+            elif p.name in outputs or _TMP.fullmatch(p.name):
                 p.unlink()
         for name in outputs if old is not None else ():
             (folder / name).write_bytes(old)

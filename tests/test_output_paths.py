@@ -194,3 +194,59 @@ def test_an_image_without_an_extension_is_a_png(scene, tmp_path):
     out = tmp_path / "picture"
     assert write_image(out, scene) == 0
     assert Image.open(out).format == "PNG"
+
+
+# ---------------------------------------------------------------------- numbered frames
+
+def test_numbered_frames_need_their_folder_before_the_first_frame(scene, tmp_path, capsys,
+                                                                  monkeypatch):
+    import engine.render.offscreen as offscreen
+
+    drawn = []
+    real = offscreen.render
+    monkeypatch.setattr(offscreen, "render", lambda *a, **k: drawn.append(1) or real(*a, **k))
+    assert engine_main(["render", str(scene), "-o", str(tmp_path / "missing" / "f_%d.png"),
+                        "--frames", "3", "--backend", "soft"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "does not exist" in err
+    assert drawn == []  # failed before any frame was rendered
+
+
+def test_numbered_frames_are_all_or_nothing_on_an_error(scene, tmp_path, monkeypatch):
+    import engine.render.offscreen as offscreen
+    from engine.core.errors import BackendError
+
+    real, calls = offscreen.render, []
+
+    def failing(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise BackendError("the driver gave up")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(offscreen, "render", failing)
+    assert engine_main(["render", str(scene), "-o", str(tmp_path / "f_%d.png"), "--frames",
+                        "5", "--backend", "soft"]) == 2
+    assert list(tmp_path.iterdir()) == []  # not two frames and a hidden folder
+
+
+@pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM"])
+def test_numbered_frames_are_all_or_nothing_on_a_signal(scene, tmp_path, signal_name):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "render", str(scene), "-o",
+                             str(tmp_path / "f_%04d.png"), "--frames", "100000", "--backend",
+                             "soft"], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # until frames are being made in the hidden folder
+        hidden = [p for p in tmp_path.iterdir() if p.is_dir()]
+        if hidden and len(list(hidden[0].iterdir())) >= 3:
+            break
+        time.sleep(0.05)
+    proc.send_signal(getattr(signal, signal_name))
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == (130 if signal_name == "SIGINT" else 143), err
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []

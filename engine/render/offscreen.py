@@ -16,6 +16,7 @@ keeps until it is written.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 
@@ -135,6 +136,46 @@ MAX_FRAME_MS = 655_350
 _FRAME_PATTERN = re.compile(r"^(?:[^%]|%%)*%0?[1-9]?[0-9]?d(?:[^%]|%%)*$")
 
 
+def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, start: float,
+                        size, options, backend: str, progress) -> None:
+    """Numbered frames, all or nothing: rendered into a hidden folder beside them (made before
+    the first frame, so a missing or read-only folder fails at once), then each put in place
+    atomically; an error or a signal removes the hidden folder and any frame this run placed."""
+    import shutil
+    import tempfile
+
+    where = folder or "."
+    try:
+        staging = tempfile.mkdtemp(prefix=f".{name[:200]}.", suffix=".tmp", dir=where)
+    except FileNotFoundError:
+        raise UsageError(f"cannot write {os.path.join(folder, name)}: folder {where} does not "
+                         "exist") from None
+    except OSError as exc:
+        raise UsageError(f"cannot write {os.path.join(folder, name)}: {exc.strerror}") from None
+    placed = []
+    try:
+        for i in range(frames):
+            save_image(render(scene, start + i / fps, size, options, backend),
+                       os.path.join(staging, f"{i}.png"))
+            if progress is not None:
+                progress(i + 1, frames)
+        for i in range(frames):
+            target = os.path.join(folder, name % i)
+            new = not os.path.lexists(target)
+            with open(os.path.join(staging, f"{i}.png"), "rb") as done, \
+                    atomic_output(target) as out:
+                shutil.copyfileobj(done, out)
+            if new:
+                placed.append(target)
+    except BaseException:
+        for target in placed:  # the set is whole or absent: take back the frames this run made
+            with contextlib.suppress(OSError):
+                os.unlink(target)
+        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
 def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
                      size=None, options=None, backend: str = "soft", progress=None) -> int:
     """Render ``frames`` frames from ``start`` at ``fps`` to an animated GIF/WebP, or to numbered
@@ -164,17 +205,21 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
 
     width, height = size or scene.window
     check_budget(choose(backend)[0].name, width, height, 0 if pattern else frames)
+    if pattern:
+        _render_frame_files(scene, folder, name, frames, fps, start, size, options, backend,
+                            progress)
+        return frames
+    where = folder or "."  # fail before the first frame, not after the last
+    if not os.path.isdir(where):
+        raise UsageError(f"cannot write {path}: folder {where} does not exist")
+    if not os.access(where, os.W_OK):
+        raise UsageError(f"cannot write {path}: folder {where} is not writable")
     images = []
     for i in range(frames):
-        rgb = render(scene, start + i / fps, size, options, backend)
-        if pattern:
-            save_image(rgb, os.path.join(folder, name % i))
-        else:
-            images.append(to_image(rgb))
+        images.append(to_image(render(scene, start + i / fps, size, options, backend)))
         if progress is not None:
             progress(i + 1, frames)
-    if not pattern:
-        with atomic_output(path) as out:
-            images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
-                           duration=round(duration), loop=0)
+    with atomic_output(path) as out:
+        images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
+                       duration=round(duration), loop=0)
     return frames
