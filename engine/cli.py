@@ -37,15 +37,16 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
-def _load(args):
-    """(scene, seconds to load, warnings logged while loading); warnings still print."""
+def _load(args, backend: str | None = None):
+    """(scene, seconds to load, warnings logged while loading); warnings still print.
+    ``backend``: the one that will draw, for the memory budget checked before loading."""
     from engine.ecs.scene import load_scene
 
     collect = KeptWarnings()
     logging.getLogger().addHandler(collect)
     try:
         start = time.perf_counter()
-        scene = load_scene(args.scene, assets=args.assets, strict=args.strict)
+        scene = load_scene(args.scene, assets=args.assets, strict=args.strict, backend=backend)
         return scene, time.perf_counter() - start, collect.messages
     finally:
         logging.getLogger().removeHandler(collect)
@@ -152,13 +153,13 @@ def cmd_render(args) -> int:
                             bounds=args.bounds, normals=args.normals,
                             cull_back=not args.no_cull, lod=not args.no_lod,
                             shading=args.shading, texture_filter=args.texture_filter)
-    scene, _, _ = _load(args)
+    from engine.backends import choose
+
+    scene, _, _ = _load(args, choose(args.backend)[0].name)
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
         _check_animation_output(args.output)
     if args.backend == "auto":
-        from engine.backends import choose
-
         print(f"engine: {choose('auto')[1]}", file=sys.stderr)
     if animation:
         from engine.render.offscreen import render_animation
@@ -169,8 +170,6 @@ def cmd_render(args) -> int:
 
         render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
                          options, args.backend, progress if sys.stderr.isatty() else None)
-        from engine.backends import choose
-
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
               f"{args.time:g} s ({choose(args.backend)[0].name} backend)")
         return 0

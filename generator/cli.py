@@ -18,6 +18,7 @@ import sys
 from engine import __version__
 from engine.core.console import configure_logging, printable
 from engine.core.errors import BudgetError, EngineError, UsageError
+from engine.core.memory import MEMORY_BUDGET
 from engine.io.atomic import atomic_output
 from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
 from generator.params import keyword, parse_arguments
@@ -27,7 +28,6 @@ from generator.registry import Primitive, Registry, default_registry
 #: squared overflows to inf, below ~1e-154 it underflows to 0 (NaN normals).
 MAX_SIZE = 1e100
 #: Refuse tessellations whose estimated peak memory exceeds this, unless --force.
-MEMORY_BUDGET = 4 * 2**30
 #: Peak bytes per vertex / triangle while generating and writing (measured for sphere 500 500:
 #: the float64 attribute arrays, their %g text, the face byte matrix; see benchmarks/).
 BYTES_PER_VERTEX = 420

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import shutil
 import struct
 import sys
 import time
@@ -28,6 +29,7 @@ from engine.ecs import load_scene
 from engine.io import write_3d
 from engine.io.assets import MAX_TEXTURE_SIDE, read_texture
 from engine.render.offscreen import MEMORY_BUDGET, check_budget, render_animation
+from generator.cli import main as generator_main
 from generator.registry import default_registry
 
 # --------------------------------------------------------------------------- what is opened
@@ -305,9 +307,11 @@ def test_an_animation_over_the_budget_is_refused_before_its_first_frame(small_sc
 
 def test_budget_estimates():
     check_budget("soft", 4096, 4096)                       # 2.5 GiB
-    check_budget("gl", 16384, 16384)                       # exactly the 4 GiB budget
-    with pytest.raises(BudgetError, match=r"about 4\.0 GiB"):
-        check_budget("gl", 16384, 16385)
+    check_budget("gl", 12000, 12000)                       # 3.8 GiB
+    with pytest.raises(BudgetError, match=r"about 7\.0 GiB"):  # it peaked at 7.1 GB
+        check_budget("gl", 16384, 16384)
+    with pytest.raises(BudgetError, match=r"textures \(403 Mpixels\) would need about 4\.5 GiB"):
+        check_budget("gl", 256, 256, texture_pixels=6 * 8192**2)
     with pytest.raises(BudgetError, match="30 frames held"):
         check_budget("soft", 4096, 4096, frames_held=30)
     assert MEMORY_BUDGET == 4 * 2**30
@@ -342,3 +346,45 @@ def test_frame_patterns_apply_to_the_file_name_only(small_scene, tmp_path):
         render_animation(scene, folder / "a.gif", 0, 10.0)
     scene.close()
     assert np.asarray(Image.open(folder / "f_%_01.png")).shape == (6, 8, 3)
+
+
+@pytest.fixture(scope="module")
+def six_8k_textures(tmp_path_factory):
+    """Six 8192 x 8192 PNGs of 0.2 MB each: 1.5 GB decoded, far more in a backend's copies."""
+    folder = tmp_path_factory.mktemp("textures")
+    Image.fromarray(np.zeros((8192, 8192, 3), np.uint8)).save(folder / "t0.png")
+    for i in range(1, 6):
+        shutil.copy(folder / "t0.png", folder / f"t{i}.png")
+    assert generator_main(["box", "1", "1", str(folder / "box.3d")]) == 0
+    models = "".join(f"<model file='box.3d'><texture file='t{i}.png'/></model>" for i in range(6))
+    (folder / "s.xml").write_text(f"<world><window width='256' height='256'/><lights><light "
+                                  f"type='point' posX='1' posY='2' posZ='3'/></lights><group>"
+                                  f"<models>{models}</models></group></world>")
+    return folder / "s.xml"
+
+
+@pytest.mark.parametrize("backend", ["soft", "gl"])
+def test_textures_over_the_budget_are_refused_before_they_are_decoded(six_8k_textures, backend,
+                                                                       capsys):
+    tracemalloc.start()
+    start = time.perf_counter()
+    code, _, err = engine(capsys, "render", six_8k_textures, "-o",
+                          six_8k_textures.parent / "out.png", "--backend", backend)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert code == 2, err
+    assert f"loading and drawing with the {backend} backend would need about" in error_line(err)
+    assert "6 textures of 403 Mpixels" in error_line(err)
+    assert peak < 64 * 2**20 and time.perf_counter() - start < 5  # nothing was decoded
+    assert not (six_8k_textures.parent / "out.png").exists()
+
+
+def test_a_model_whose_parsing_is_over_the_budget_is_refused_unread(tmp_path, capsys):
+    with open(tmp_path / "big.3d", "wb") as handle:
+        handle.truncate(300 * 2**20)  # sparse: parsing 300 MiB would peak near 6 GiB
+    (tmp_path / "s.xml").write_text("<world><group><models><model file='big.3d'/></models>"
+                                    "</group></world>")
+    start = time.perf_counter()
+    code, _, err = engine(capsys, "validate", tmp_path / "s.xml")
+    assert code == 2 and "loading would need about 7.0 GiB" in error_line(err)
+    assert "1 model of 300 MiB" in error_line(err) and time.perf_counter() - start < 5

@@ -19,6 +19,10 @@ import ctypes.util
 import functools
 import os
 
+#: The most memory one command may plan to use (the generator, scene loading, rendering):
+#: estimates over it are refused before the work starts.
+MEMORY_BUDGET = 4 * 2**30
+
 _M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
 _done = False
 

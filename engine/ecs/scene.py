@@ -32,6 +32,7 @@ from engine.ecs.components import (
 from engine.ecs.stores import MeshStore, TextureStore
 from engine.ecs.systems import DEFAULT_SYSTEMS
 from engine.io.assets import AssetCache
+from engine.io.budget import check_scene
 from engine.io.scene_desc import SceneDesc
 
 _world_ids = itertools.count(1)
@@ -46,7 +47,8 @@ class Picked:
 class Scene:
     """A loaded scene.  Build with :func:`load_scene` (or ``Scene(desc)`` from a description)."""
 
-    def __init__(self, desc: SceneDesc, assets: list[Path] | None = None):
+    def __init__(self, desc: SceneDesc, assets: list[Path] | None = None,
+                 backend: str | None = None):
         retain_freed_memory()  # per-frame temporaries are reused, not faulted in every frame
         self.desc = desc
         self.path = desc.path
@@ -57,8 +59,12 @@ class Scene:
         self.meshes, self.textures = MeshStore(), TextureStore()
         self._world = f"engine.scene.{next(_world_ids)}"
         self.timings: dict[str, float] = {}
+        cache = AssetCache(assets)
+        # over the memory budget (with ``backend``'s texture copies when it is known): refused
+        # before a model is parsed or an image decoded
+        check_scene(cache.cost(desc), desc.path, backend)
         with self.active():
-            builder = Builder(AssetCache(assets), self.meshes, self.textures)
+            builder = Builder(cache, self.meshes, self.textures)
             player = builder.scene(desc)
             self._rebuild()
             self._camera = camera_component(desc.camera, player, self.bounds())
@@ -228,11 +234,15 @@ class Scene:
         return Picked(entity, self.name_of.get(entity, ""))
 
 
-def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> Scene:
+def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
+               backend: str | None = None) -> Scene:
     """Read an XML world file and build its Scene.
 
     ``strict``: what would be a warning is an error, also while building (a missing texture,
     one downscaled): the first such warning is raised as a FormatError instead of printed.
+
+    ``backend``: the backend that will draw it, when known: its copies of the textures count
+    in the memory budget checked before loading.
 
     Raises:
         FormatError: the XML, an included file or a model file is broken or missing (the
@@ -242,12 +252,12 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False) -> 
 
     desc = read_scene(path, strict=strict)
     if not strict:
-        return Scene(desc, assets=assets)
+        return Scene(desc, assets=assets, backend=backend)
     logger, seen = logging.getLogger("engine"), KeptWarnings()
     propagate, logger.propagate = logger.propagate, False
     logger.addHandler(seen)
     try:
-        scene = Scene(desc, assets=assets)
+        scene = Scene(desc, assets=assets, backend=backend)
     finally:
         logger.removeHandler(seen)
         logger.propagate = propagate

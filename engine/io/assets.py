@@ -19,6 +19,7 @@ from engine.core.errors import EngineError, FormatError
 from engine.io.inputs import describe_kind as _kind
 from engine.io.inputs import open_input
 from engine.io.obj_read import read_obj
+from engine.io.budget import AssetCost
 from engine.io.scene_desc import AssetRef
 
 log = logging.getLogger("engine.io")
@@ -118,6 +119,33 @@ class AssetCache:
             path = resolve(ref, self.search)
             found = self._keys[memo] = (path, os.path.realpath(path))
         return found
+
+    def cost(self, desc) -> AssetCost:
+        """The sizes of the scene's distinct models and textures, from the files' sizes and the
+        images' headers (nothing parsed or decoded): for the memory budget.  What cannot be
+        found is left out here and reported when it is loaded."""
+        from engine.io.budget import texture_pixels
+
+        cost, stack = AssetCost(), list(desc.groups)
+        while stack:
+            group = stack.pop()
+            stack.extend(group.children)
+            for model in group.models:
+                refs = [(model.file, cost.model_bytes)]
+                if model.texture is not None:
+                    refs.append((model.texture, cost.texture_pixels))
+                for ref, table in refs:
+                    try:
+                        path, key = self._resolve(ref)
+                    except EngineError:
+                        continue
+                    if key in table:
+                        continue
+                    if table is cost.model_bytes:
+                        table[key] = os.path.getsize(path)
+                    else:
+                        table[key], cost.decode_pixels[key] = texture_pixels(path)
+        return cost
 
     def mesh(self, ref: AssetRef):
         """(canonical path, MeshData).  Raises FormatError (missing file or bad model)."""

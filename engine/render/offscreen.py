@@ -24,30 +24,44 @@ import numpy as np
 
 from engine.core.errors import BackendError, BudgetError, EngineError, UsageError
 from engine.core.frame import RenderOptions
-from engine.core.memory import release_freed_memory
+from engine.core.memory import MEMORY_BUDGET, release_freed_memory
+from engine.io.budget import texture_backend_bytes
 from engine.ecs.frame import build_frame
 from engine.io.atomic import atomic_output
 
 
-#: Refuse renders whose estimated peak memory exceeds this (the generator's budget too).
-MEMORY_BUDGET = 4 * 2**30
-#: Peak bytes per pixel of one frame, per backend (another backend: the soft backend's figure).
-BYTES_PER_PIXEL = {"soft": 160, "gl": 16}
+#: Peak bytes per pixel of one frame, per backend (another backend: the soft backend's figure);
+#: gl measured on llvmpipe: colour, ids, depth, the read-back and the driver's copies (the
+#: 16 of its buffers alone let a 16384^2 frame through as 4 GiB, which then peaked at 7.1 GB)
+BYTES_PER_PIXEL = {"soft": 160, "gl": 28}
 #: Bytes per pixel of each frame an animated GIF/WebP holds until it is written (RGB + palette).
 ANIMATION_BYTES_PER_PIXEL = 4
 
 
-def check_budget(backend: str, width: int, height: int, frames_held: int = 0) -> None:
-    """Refuse up front an image (and ``frames_held`` frames kept for an animation) that would
-    need more than MEMORY_BUDGET.  Raises BudgetError with the estimate."""
+def check_budget(backend: str, width: int, height: int, frames_held: int = 0,
+                 texture_pixels: int = 0) -> None:
+    """Refuse up front an image (and ``frames_held`` frames kept for an animation, and the
+    backend's copies of ``texture_pixels`` texture pixels) that would need more than
+    MEMORY_BUDGET.  Raises BudgetError with the estimate."""
     per_pixel = BYTES_PER_PIXEL.get(backend, BYTES_PER_PIXEL["soft"])
     memory = width * height * (per_pixel + frames_held * ANIMATION_BYTES_PER_PIXEL)
-    if memory > MEMORY_BUDGET:
+    textures = texture_backend_bytes(backend, texture_pixels)
+    if memory + textures > MEMORY_BUDGET:
+        if textures > memory:
+            raise BudgetError(f"the scene's textures ({texture_pixels / 1e6:,.0f} Mpixels) "
+                              f"would need about {(memory + textures) / 2**30:,.1f} GiB of "
+                              f"memory with the {backend} backend (budget "
+                              f"{MEMORY_BUDGET / 2**30:g} GiB); use smaller textures")
         held = f" and {frames_held} frames held for the animation" if frames_held else ""
         fewer = " or fewer --frames (or a frames_%04d.png pattern)" if frames_held else ""
         raise BudgetError(f"a {width}x{height} image{held} would need about "
-                          f"{memory / 2**30:,.1f} GiB of memory with the {backend} backend "
+                          f"{(memory + textures) / 2**30:,.1f} GiB of memory with the {backend} backend "
                           f"(budget {MEMORY_BUDGET / 2**30:g} GiB); use a smaller --size{fewer}")
+
+
+def texture_pixels(scene) -> int:
+    """Pixels of every texture the scene holds (the backends copy each)."""
+    return sum(image.shape[0] * image.shape[1] for image in scene.textures.images)
 
 
 def backend_for(scene, name: str, width: int, height: int, context=None):
@@ -62,7 +76,7 @@ def backend_for(scene, name: str, width: int, height: int, context=None):
     if key not in cache:
         # a lent context is proof enough that the backend can run: no standalone probe
         cls = backend_class(name) if context is not None else choose(name)[0]
-        check_budget(cls.name, width, height)
+        check_budget(cls.name, width, height, texture_pixels=texture_pixels(scene))
         for old in [k for k in cache if k[0] == name]:  # one instance per backend name
             cache.pop(old).close()
         try:
@@ -204,7 +218,8 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
     from engine.backends import choose
 
     width, height = size or scene.window
-    check_budget(choose(backend)[0].name, width, height, 0 if pattern else frames)
+    check_budget(choose(backend)[0].name, width, height, 0 if pattern else frames,
+                 texture_pixels(scene))
     if pattern:
         _render_frame_files(scene, folder, name, frames, fps, start, size, options, backend,
                             progress)
