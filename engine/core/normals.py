@@ -39,6 +39,28 @@ def normalize(vectors: np.ndarray, fallback=(0.0, 1.0, 0.0), scale=1.0):
     return unit, valid
 
 
+def directions(vectors) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors of rows of any finite length, 1e-300 to 1e308, and a validity mask.
+
+    Each row is divided by its largest component before its length is taken, so squaring
+    neither overflows (a light's ``dir`` of 1e200 made an infinite length, and so a zero
+    direction) nor underflows.  Zero or non-finite rows give (0, 0, 0) and valid False.
+
+    Returns:
+        unit : (N, 3) float64;  valid : (N,) bool
+    """
+    v = np.asarray(vectors, dtype=np.float64).reshape(-1, 3)
+    with np.errstate(invalid="ignore"):
+        big = np.abs(v).max(axis=1)
+        valid = np.isfinite(v).all(axis=1) & (big > 0)
+    scaled = np.zeros_like(v)
+    np.divide(v, big[:, None], out=scaled, where=valid[:, None])
+    length = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))  # in [1, sqrt(3)] where valid
+    unit = np.zeros_like(v)
+    np.divide(scaled, length[:, None], out=unit, where=valid[:, None])
+    return unit, valid
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross products of (N, 3) arrays (np.cross costs ~5x more for small N)."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))

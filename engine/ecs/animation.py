@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.core.curves import CurveSet, phases
+from engine.core.normals import directions
 from engine.core.steps import CurveTranslate, TimedRotate, TimedScale, is_timed
 from engine.core.transforms import identities, rotations, scalings, static_step_matrix, translations
 
@@ -38,7 +39,7 @@ class _Tables:
     def add(self, step) -> int:
         if isinstance(step, TimedRotate):
             self.rot_period.append(step.period)
-            self.rot_axis.append(step.axis / max(np.linalg.norm(step.axis), 1e-300))
+            self.rot_axis.append(directions(step.axis)[0][0])  # 1e200 long: no overflow
             self.rot_sign.append(-1.0 if step.clockwise else 1.0)
             return len(self.rot_period) - 1
         if isinstance(step, CurveTranslate):

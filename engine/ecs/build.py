@@ -12,6 +12,7 @@ import logging
 import esper
 import numpy as np
 
+from engine.core.camera import camera_problem
 from engine.ecs.components import (
     Camera, Group, Light, Material, Mesh, Name, Parent, Player, Source, Texture, Transform,
 )
@@ -84,13 +85,20 @@ def camera_component(desc: CameraDesc | None, player: int | None, bounds) -> Cam
     """The scene's camera; with no <camera>, one that frames the scene's bounding sphere
     ``bounds`` = (centre (3,), radius) from the (1, 1, 1) direction with a 60 degree view."""
     if desc is not None:
-        return Camera(np.asarray(desc.position, np.float64), np.asarray(desc.look_at, np.float64),
-                      np.asarray(desc.up, np.float64), desc.fov_deg, desc.near, desc.far,
-                      desc.kind, player)
+        problem = camera_problem(desc.position, desc.look_at, desc.up, desc.fov_deg, desc.near,
+                                 desc.far)
+        if not problem:
+            return Camera(np.asarray(desc.position, np.float64),
+                          np.asarray(desc.look_at, np.float64), np.asarray(desc.up, np.float64),
+                          desc.fov_deg, desc.near, desc.far, desc.kind, player)
+        where = f"{desc.pos}: " if desc.pos else ""
+        log.warning("%sthe camera cannot make an image (%s); framing the scene instead", where,
+                    problem)
     center, radius = bounds
     radius = radius if radius > 0 else 1.0
     distance = radius / np.sin(np.radians(30.0)) * 1.1
     eye = center + distance * np.ones(3) / np.sqrt(3.0)
     near = max(distance - 2 * radius, distance * 1e-3)
+    kind = desc.kind if desc is not None else "orbital"
     return Camera(eye, np.asarray(center, np.float64), np.array([0.0, 1.0, 0.0]), 60.0, near,
-                  distance + 2 * radius, "orbital", player)
+                  distance + 2 * radius, kind, player)

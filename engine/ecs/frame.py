@@ -12,6 +12,7 @@ import numpy as np
 
 from engine.core.curves import CurveSet
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
+from engine.core.normals import directions
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import static_step_matrix
 
@@ -133,12 +134,11 @@ def light_data(scene) -> LightData:
     lights = scene.lights()
     if not lights:
         return LightData()
-    direction = np.array([l.direction for l in lights], dtype=np.float64).reshape(-1, 3)
-    norm = np.linalg.norm(direction, axis=1, keepdims=True)
+    direction, _ = directions([l.direction for l in lights])  # 1e200 long: still a direction
     return LightData(
         kind=np.array([_KIND_CODE[l.kind] for l in lights], dtype=np.int64),
         position=np.array([l.position for l in lights], dtype=np.float64).reshape(-1, 3),
-        direction=direction / np.where(norm > 0, norm, 1.0),
+        direction=direction,
         cos_cutoff=np.cos(np.radians([l.cutoff_deg for l in lights])),
     )
 

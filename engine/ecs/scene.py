@@ -38,6 +38,10 @@ from engine.io.scene_desc import SceneDesc
 _world_ids = itertools.count(1)
 
 
+#: the largest material value (colour component or shininess) drawn
+MATERIAL_LIMIT = 1e6
+
+
 @dataclass(frozen=True, slots=True)
 class Picked:
     entity: int
@@ -140,6 +144,9 @@ class Scene:
             if e in index:
                 self.materials[index[e]] = (*m.diffuse, *m.ambient, *m.specular, *m.emissive,
                                             m.shininess)
+        # 1e308 is a valid XML number: held where float32 (the GPU, the raster stage) and the
+        # lighting's products stay finite; past a million any colour or exponent looks the same
+        np.clip(self.materials, -MATERIAL_LIMIT, MATERIAL_LIMIT, out=self.materials)
         for e, tex in esper.get_component(Texture):
             if e in index:
                 self.texture_of[index[e]] = tex.handle

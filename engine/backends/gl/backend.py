@@ -25,6 +25,13 @@ from engine.core.transforms import cofactor3
 _CONTEXT_ERROR = None
 
 
+def _float32(values) -> np.ndarray:
+    """float64 to float32 without overflow: beyond float32's range a light 1e308 away is as
+    far as 3e38 away (and numpy's cast would warn and make it infinite)."""
+    top = np.finfo(np.float32).max
+    return np.clip(values, -top, top).astype(np.float32)
+
+
 # (attribute, format, bytes) of the per-vertex and per-instance buffers
 _VERTEX_FIELDS = [("in_position", "3f", 12), ("in_normal", "3f", 12), ("in_uv", "2f", 8)]
 _INSTANCE_FIELDS = [("m_col0", "4f", 16), ("m_col1", "4f", 16), ("m_col2", "4f", 16),
@@ -204,7 +211,7 @@ class GLBackend(Backend):
                 prog["view_projection"].write(vp.T.tobytes())
                 if len(lights):
                     prog["light_kind"].write(lights.kind.astype("i4").tobytes())
-                    prog["light_position"].write((lights.position - eye).astype("f4").tobytes())
+                    prog["light_position"].write(_float32(lights.position - eye).tobytes())
                     prog["light_direction"].write(lights.direction.astype("f4").tobytes())
                     prog["light_cos_cutoff"].write(lights.cos_cutoff.astype("f4").tobytes())
                 if textured:
