@@ -151,3 +151,15 @@ def test_patch_budget_sees_past_leading_comments_and_special_files_are_refused(t
     if os.path.exists("/dev/zero"):
         code = main(["patch", "/dev/zero", "4", str(tmp_path / "o.3d")])
         assert code == 2 and "is not a regular file" in capsys.readouterr().err
+
+
+def test_a_torus_whose_tube_is_wider_than_its_ring_warns_in_one_line(tmp_path, capsys):
+    from generator.cli import main
+
+    assert main(["torus", "1", "2", "8", "8", str(tmp_path / "spindle.3d")]) == 0
+    err = capsys.readouterr().err
+    assert err == ("warning: torus: the tube (minor radius 2) is wider than the ring (major "
+                   "radius 1): the surface passes through itself\n")
+    for major, minor in (("2", "1"), ("1", "1")):  # a ring torus; a horn torus only touches
+        assert main(["torus", major, minor, "8", "8", str(tmp_path / "ring.3d")]) == 0
+        assert capsys.readouterr().err == ""

@@ -3,7 +3,12 @@
 Slice i (theta = i*2pi/slices) goes around the main ring, side j (phi = j*2pi/sides) around the
 tube: normal n = (cos theta cos phi, sin phi, sin theta cos phi), position
 R (cos theta, 0, sin theta) + r n.  Texcoord (i/slices, j/sides).
+
+A tube wider than its ring (r > R, a spindle torus) passes through itself around the Y axis:
+still written, with a warning.
 """
+
+import logging
 
 import numpy as np
 
@@ -23,6 +28,10 @@ from generator.surface import grid_triangles, snap_zero
                                                                 2 * slices * sides),
 )
 def torus(major_radius: float, minor_radius: float, slices: int, sides: int) -> MeshData:
+    if minor_radius > major_radius:
+        logging.getLogger("generator").warning(
+            "torus: the tube (minor radius %g) is wider than the ring (major radius %g): the "
+            "surface passes through itself", minor_radius, major_radius)
     i, j = (x.ravel() for x in np.meshgrid(np.arange(slices + 1), np.arange(sides + 1),
                                            indexing="ij"))
     theta, phi = i * 2 * np.pi / slices, j * 2 * np.pi / sides
