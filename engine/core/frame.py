@@ -75,6 +75,9 @@ class Batch:
     models: np.ndarray      # (n, 4, 4)
     materials: np.ndarray   # (n, 13)
     ids: np.ndarray         # (n,) uint32 entity ids (0 is the background)
+    #: both layers of a two-sided surface: back faces culled even with culling off (each layer
+    #: shows its own side; both at one depth would z-fight)
+    two_sided: bool = False
 
 
 @dataclass(slots=True)

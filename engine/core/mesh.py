@@ -82,3 +82,27 @@ class MeshData:
             normals=joined("normals"),
             texcoords=joined("texcoords"),
         )
+
+
+def is_two_sided(mesh: MeshData) -> bool:
+    """Whether the mesh is both layers of a two-sided surface: every (non-degenerate) triangle
+    has a twin over the same positions with the opposite winding, as the generator writes the
+    Möbius strip, the Klein bottle and the ring (and as modellers write leaves and sheets).
+
+    Such a mesh must be drawn with back faces culled even when culling is off: each layer
+    faces its own side, and drawing both at the same depth z-fights into stripes."""
+    if mesh.triangle_count == 0 or mesh.triangle_count % 2:
+        return False
+    _, same = np.unique(mesh.positions, axis=0, return_inverse=True)
+    tri = same.reshape(-1)[mesh.indices]
+    tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])]
+    if len(tri) == 0 or len(tri) % 2:
+        return False
+    def canonical(t):  # the same triangle, whichever corner it starts at
+        turn = np.argmin(t, axis=1)
+        rows = np.arange(len(t))[:, None]
+        return t[rows, (turn[:, None] + np.arange(3)) % 3]
+    ahead = canonical(tri)
+    behind = canonical(tri[:, ::-1])
+    order = lambda k: k[np.lexsort(k.T[::-1])]  # noqa: E731
+    return bool(np.array_equal(order(ahead), order(behind)))

@@ -184,10 +184,12 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     batches = []
     for run in np.split(np.arange(len(visible)), cuts) if len(visible) else []:
         models = visible[run]
-        batches.append(Batch(int(mesh[run[0]]), int(tex[run[0]]),
+        handle = int(mesh[run[0]])
+        batches.append(Batch(handle, int(tex[run[0]]),
                              arrays.world[arrays.model_group[models]],
                              scene.materials[models],
-                             arrays.model_entity[models].astype(np.uint32)))
+                             arrays.model_entity[models].astype(np.uint32),
+                             scene.meshes.two_sided[handle]))
 
     overlays = []
     if options.axes:

@@ -12,11 +12,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.core.bounds import bounding_sphere
+from engine.core.mesh import MeshData, is_two_sided
 from engine.core.simplify import lod_chain
 
 #: Meshes smaller than this get no coarser levels (nothing to gain).
 LOD_MIN_TRIANGLES = 256
-from engine.core.mesh import MeshData
 
 
 @dataclass
@@ -28,19 +28,25 @@ class MeshStore:
     meshes: list[MeshData] = field(default_factory=list)
     names: list[str] = field(default_factory=list)
     lods: dict[int, list[tuple[int, float]]] = field(default_factory=dict)
+    #: per handle: both layers of a two-sided surface (engine.core.mesh.is_two_sided), whose
+    #: back faces are culled even with culling off; a level inherits its mesh's
+    two_sided: list[bool] = field(default_factory=list)
     _centers: list[np.ndarray] = field(default_factory=list)
     _radii: list[float] = field(default_factory=list)
 
     def add(self, mesh: MeshData, name: str, with_lods: bool = True) -> int:
         center, radius = bounding_sphere(mesh.positions[np.unique(mesh.indices)]
                                          if mesh.triangle_count else mesh.positions)
-        handle = self._append(mesh, name, center, radius)
+        sided = is_two_sided(mesh)
+        handle = self._append(mesh, name, center, radius, sided)
         if with_lods and mesh.triangle_count >= LOD_MIN_TRIANGLES:
-            self.lods[handle] = [(self._append(level, f"{name} (lod {error:.3g})", center, radius),
-                                  error) for level, error in lod_chain(mesh)]
+            self.lods[handle] = [(self._append(level, f"{name} (lod {error:.3g})", center, radius,
+                                               sided), error)
+                                 for level, error in lod_chain(mesh)]
         return handle
 
-    def _append(self, mesh, name, center, radius) -> int:
+    def _append(self, mesh, name, center, radius, two_sided: bool = False) -> int:
+        self.two_sided.append(two_sided)
         self.meshes.append(mesh)
         self.names.append(name)
         self._centers.append(center)

@@ -185,15 +185,16 @@ class GLBackend(Backend):
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = self.depth_mode.func
-        if frame.cull_back:
-            ctx.enable(moderngl.CULL_FACE)
-        else:
-            ctx.disable(moderngl.CULL_FACE)
         ctx.wireframe = not frame.filled
         lights = frame.lights
+        culling = None
         for batch in frame.batches:
             if self.meshes[batch.mesh] is None:  # an empty model: a valid file, no faces
                 continue
+            cull = frame.cull_back or batch.two_sided  # two layers: each shows its own side
+            if cull != culling:
+                (ctx.enable if cull else ctx.disable)(moderngl.CULL_FACE)
+                culling = cull
             vbo, ibo, _ = self.meshes[batch.mesh]
             models = batch.models.copy()
             models[:, :3, 3] -= eye

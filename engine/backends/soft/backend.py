@@ -91,7 +91,7 @@ class SoftBackend(Backend):
                 inst = inst[src]
                 xy, z, inv_w = _viewport(clip, w, h)
                 front = screen_area2(xy) < 0
-                if frame.cull_back:
+                if frame.cull_back or batch.two_sided:
                     keep = np.flatnonzero(front)
                 else:  # draw back faces too: reorder them to the front-facing order
                     keep = np.arange(len(xy))
