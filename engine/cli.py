@@ -195,13 +195,14 @@ def cmd_run(args) -> int:
     if args.backend not in ("auto", "gl", "soft"):
         backend_class(args.backend)  # an unknown name: one line, exit 2
     scene, _, _ = _load(args)
+    from engine.core.frame import RenderOptions
+    from engine.window.present import WindowGLError
+
     try:
         import pyglet
 
         pyglet.options["debug_gl"] = False  # the window checks the error flag once a frame
-        from engine.core.frame import RenderOptions
         from engine.window import run
-        from engine.window.present import WindowGLError
 
         done = run(scene, args.backend, quit_after=args.quit_after,
                    options=RenderOptions(shading=args.shading,
@@ -212,15 +213,11 @@ def cmd_run(args) -> int:
         print(f"engine: {exc} (try --backend soft)", file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - no display, no GL: say so in one line
-        if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException") or \
-                "display" in str(exc).lower():
+        if type(exc).__name__ in ("NoSuchDisplayException", "NoSuchConfigException"):
             print("engine: no display to open a window on (DISPLAY is not set); render headless "
                   "instead: engine render SCENE.xml -o out.png", file=sys.stderr)
             return 2
         raise
-    except KeyboardInterrupt:
-        print("engine: interrupted", file=sys.stderr)
-        return 130
     if args.print_fps and done["fps_median"] is not None:
         print(f"fps median {done['fps_median']:.1f} over {done['seconds']} s, "
               f"{done['frames']} frames ({done['backend']} backend)")

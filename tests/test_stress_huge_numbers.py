@@ -91,3 +91,13 @@ def test_a_camera_that_cannot_make_an_image_is_one_warning_and_a_framed_picture(
         assert image.max() > 100 and np.array_equal(image, framed[backend])
     if "gl" in images:
         assert metrics.mae(images["soft"], images["gl"]) <= 1.0
+
+
+def test_a_field_of_view_too_narrow_for_its_tangent_is_the_framing_camera(tmp_path, caplog):
+    """Found by the long fuzz run: fov='5e-324' made 1 / tan(0) a ZeroDivisionError."""
+    with caplog.at_level(logging.WARNING):
+        images = draw(scene_file(tmp_path, camera=CAMERA + "<projection fov='5e-324' near='1' "
+                                 "far='50'/>"))
+    assert any("a field of view of 4.94066e-324 degrees is too narrow" in r.getMessage()
+               for r in caplog.records)
+    assert images["soft"].max() > 100

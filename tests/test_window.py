@@ -513,3 +513,37 @@ def test_without_imgui_the_text_hud_says_how_to_get_the_panel(window_class, scen
         assert "entities drawn" in win.hud_text()
     finally:
         win.close()
+
+
+def test_a_key_made_by_a_modifier_ends_when_released_as_another_symbol(window_class, scene):
+    """A German '/' is Shift+7 and '[' is AltGr+8: released after the modifier, X reports 7 or
+    8, symbols of no table; what was pressed with a modifier ends then."""
+    key = keys()
+    win = open_window(window_class, scene, "soft", visible=False, panel=False)
+    try:
+        win.dispatch_event("on_key_press", key.SLASH, key.MOD_SHIFT)
+        win.dispatch_event("on_key_press", key.LEFT, 0)  # held without a modifier: stays
+        win.dispatch_event("on_key_release", key._7, 0)
+        assert win.held == {"left"}
+        win.dispatch_event("on_key_press", key.BRACKETLEFT, key.MOD_ALT)
+        win.dispatch_event("on_key_release", key._8, 0)
+        assert win.held == {"left"}
+    finally:
+        win.close()
+
+
+def test_f12_into_a_folder_that_cannot_be_written_is_said_not_fatal(window_class, scene,
+                                                                     tmp_path, capsys):
+    key = keys()
+    win = open_window(window_class, scene, "soft", visible=False, panel=False,
+                      screenshots=tmp_path / "missing")
+    try:
+        win.dispatch_event("on_draw")
+        win.dispatch_event("on_key_press", key.F12, 0)
+        assert win.message.startswith("no screenshot:") and "does not exist" in win.message
+        assert "engine: no screenshot:" in capsys.readouterr().err
+        win.screenshots = tmp_path
+        first, second = win.screenshot(), win.screenshot()
+        assert first != second and first.exists() and second.exists()  # same second, two files
+    finally:
+        win.close()

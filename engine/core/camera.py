@@ -76,7 +76,10 @@ def camera_problem(eye, target, up, fov_deg: float, near: float, far: float) -> 
                f"({_F32_TINY:g} to {_F32_HUGE:g})"
     with np.errstate(all="ignore"):
         view = look_at(eye, target, up)
-        clip = perspective(fov_deg, 1.0, near, far) @ view
+        try:
+            clip = perspective(fov_deg, 1.0, near, far) @ view
+        except (ZeroDivisionError, OverflowError):  # a fov of 5e-324 degrees: 1 / tan(0)
+            return f"a field of view of {fov_deg:g} degrees is too narrow"
         planes = np.array([clip[3] + clip[i // 2] * (1 - 2 * (i % 2)) for i in range(6)])
         finite = np.isfinite(view).all() and np.isfinite(planes).all()
         if finite:  # camera-relative rendering subtracts the eye: the rest must fit float32

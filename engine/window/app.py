@@ -8,18 +8,20 @@ because importing pyglet.window opens the display.
 
 from __future__ import annotations
 
+import contextlib
 import statistics
 import sys
 import time
 from pathlib import Path
 
+from engine.core.errors import BackendError, EngineError
 from engine.core.frame import RenderOptions
 from engine.ecs.cameras import controller_for
 from engine.render.offscreen import save_image
 from engine.window import panel as menu
 from engine.window.hud import TextOverlays
 from engine.window.input import InputHandler
-from engine.window.present import FramePresenter, WindowGLError, window_context
+from engine.window.present import FramePresenter, WindowGLError, gl_error, window_context
 from engine.window.view import ViewState
 
 
@@ -48,6 +50,7 @@ def _choose_backend(window, requested: str, headless: bool) -> tuple[str, object
 
 def make_window_class():
     """The pyglet Window subclass (built on demand: importing pyglet opens the display)."""
+    import moderngl
     import pyglet
     from pyglet.window import key
 
@@ -60,6 +63,13 @@ def make_window_class():
             width, height = size or scene.window
             super().__init__(width=width, height=height, resizable=True, visible=visible,
                              caption=f"{scene.path} (F1: help)")
+            try:
+                self._set_up(scene, backend, screenshots, options, t, paused, panel)
+            except BaseException:
+                super().close()  # a window that cannot start does not stay open
+                raise
+
+        def _set_up(self, scene, backend, screenshots, options, t, paused, panel) -> None:
             headless = bool(pyglet.options.get("headless", False))
             self.requested = backend
             self.backend_name, self.ctx, self.backend_note = _choose_backend(self, backend,
@@ -68,11 +78,17 @@ def make_window_class():
             self.init_input(key, controller_for(scene.camera))
             self.screenshots = screenshots or Path(".")
             self.fps, self.frames_drawn, self.fps_samples = 0.0, 0, []
-            self._frames, self._fps_clock = 0, time.perf_counter()
+            self._frames, self._fps_clock, self._shots = 0, time.perf_counter(), 0
             hint = menu.available(headless) if panel else ""
-            self.panel = menu.MenuPanel(self) if panel and not hint else None
+            self.panel = None
+            if panel and not hint:
+                try:
+                    self.panel = menu.MenuPanel(self)
+                except Exception as exc:  # noqa: BLE001 - the text HUD instead, said why
+                    hint = f"the Menu panel failed to start ({type(exc).__name__}: {exc})"
             self.init_overlays(menu.INSTALL_HINT if hint else "")
             self.panel_note = hint
+            gl_error()  # set-up's own flags are not the first frame's fault
 
         def backend_label(self) -> str:
             return self._backend.name if self._backend is not None else self.backend_name
@@ -83,10 +99,15 @@ def make_window_class():
             try:
                 self.draw_scene()
                 self.check_gl("drawing the scene")
-            except WindowGLError as exc:
+            except (WindowGLError, BackendError, moderngl.Error) as exc:
                 if not (self.requested == "auto" and self.backend_name == "gl"
                         and self.frames_drawn == 0):
-                    raise
+                    if isinstance(exc, WindowGLError):
+                        raise
+                    raise WindowGLError(f"the gl backend failed in the window: {exc}") from None
+                for cached in [k for k in self.scene._backends if k[0] == "gl"]:
+                    with contextlib.suppress(Exception):
+                        self.scene._backends.pop(cached).close()
                 self.backend_name, self.ctx = "soft", None  # the first frame: fall back
                 self.backend_note = f"using the soft backend: {exc}"
                 print(f"engine: {self.backend_note}", file=sys.stderr)
@@ -95,8 +116,9 @@ def make_window_class():
                 self.check_gl("drawing the scene with the soft backend")
             self.frames_drawn += 1
             self._count_frame()
-            if self.show_hud and self.panel is not None:
-                self.panel.draw(self.fps, self.backend_label(), self.message)
+            if self.panel is not None:  # hidden, it still takes its events (nothing queues up)
+                self.panel.draw(self.fps, self.backend_label(), self.message,
+                                shown=self.show_hud)
             self.draw_text_overlays(with_hud=self.show_hud and self.panel is None)
             self.check_gl("drawing the HUD")
 
@@ -118,18 +140,34 @@ def make_window_class():
             (None before the first frame)."""
             if self._backend is None:
                 return None
-            path = (self.screenshots / f"screenshot_{time.strftime('%Y%m%d_%H%M%S')}.png")
-            save_image(self._backend.read_color(), path)
+            self._shots += 1  # two in one second do not overwrite each other
+            path = self.screenshots / (f"screenshot_{time.strftime('%Y%m%d_%H%M%S')}_"
+                                       f"{self._shots}.png")
+            try:
+                save_image(self._backend.read_color(), path)
+            except EngineError as exc:  # an unwritable folder: said, the session goes on
+                self.say(f"no screenshot: {exc}")
+                print(f"engine: no screenshot: {exc}", file=sys.stderr)
+                return None
             self.say(f"screenshot saved to {path}")
             print(f"engine: screenshot saved to {path.resolve()}", file=sys.stderr)
             return path
 
         def close(self):
-            if self.panel is not None:
+            """Close the panel and the scene's backends (one may hold this window's context, or
+            a standalone one of its own), then the window, whatever fails on the way."""
+            try:
                 self.switch_to()
-                self.panel.close()
-                self.panel = None
-            super().close()
+                if getattr(self, "panel", None) is not None:
+                    panel, self.panel = self.panel, None
+                    panel.close()
+                backends = getattr(getattr(self, "scene", None), "_backends", {})
+                while backends:
+                    with contextlib.suppress(Exception):
+                        backends.popitem()[1].close()
+                self._backend = None
+            finally:
+                super().close()
 
     return SceneWindow
 
@@ -153,8 +191,11 @@ def run(scene, backend: str = "gl", quit_after: float | None = None,
         print(f"engine: {window.panel_note.split(': ')[0]}; showing the text HUD",
               file=sys.stderr)
     pyglet.clock.schedule(window.step)  # every frame: motion as smooth as the frame rate
+    def quit(dt):
+        window.close()
+
     if quit_after is not None:
-        pyglet.clock.schedule_once(lambda dt: window.close(), quit_after)
+        pyglet.clock.schedule_once(quit, quit_after)
     try:
         pyglet.app.run(interval=0 if not vsync else 1 / 60)
     except BaseException:
@@ -162,6 +203,7 @@ def run(scene, backend: str = "gl", quit_after: float | None = None,
         raise
     finally:
         pyglet.clock.unschedule(window.step)
+        pyglet.clock.unschedule(quit)
     samples = window.fps_samples
     return {"backend": window.backend_label(), "frames": window.frames_drawn,
             "seconds": len(samples),

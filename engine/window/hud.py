@@ -21,7 +21,7 @@ class TextOverlays:
         self.help = pyglet.text.Label(HELP, x=8, y=self.height - 8, font_size=10,
                                       multiline=True, width=900, anchor_y="top",
                                       font_name="monospace")
-        self._help_back = pyglet.shapes.Rectangle(0, 0, 1, 1, color=(0, 0, 0, 190))
+        self._help_back = None  # the help's dark box, made when the help is first shown
         self.panel_hint = panel_hint  # how to get the panel ('' when it is there)
         self._message, self._message_until = "", 0.0
 
@@ -51,6 +51,10 @@ class TextOverlays:
                 left = int(self.panel.rects["Menu"][2]) + 12
             self.help.x, self.help.y = left + 6, self.get_size()[1] - 14
             self.help.width = max(200, self.get_size()[0] - left - 24)  # wraps what is wider
+            if self._help_back is None:
+                import pyglet
+
+                self._help_back = pyglet.shapes.Rectangle(0, 0, 1, 1, color=(0, 0, 0, 190))
             back = self._help_back
             back.x, back.width = left, self.help.content_width + 12
             back.height = self.help.content_height + 12

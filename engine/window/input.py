@@ -50,7 +50,7 @@ class InputHandler:
             self.scene.set_player_matrix(self.controller.player_matrix())
 
     def _panel_takes(self, device: str) -> bool:
-        if self.panel is None:
+        if self.panel is None or not self.show_hud:  # hidden (U): it takes nothing
             return False
         return self.panel.wants_keyboard() if device == "keyboard" else self.panel.wants_mouse()
 
@@ -58,7 +58,7 @@ class InputHandler:
         if self._panel_takes("keyboard"):
             return
         if self.keys.holds(symbol):
-            self.keys.press(symbol)
+            self.keys.press(symbol, modifiers)
             return
         method = self._toggles.get(symbol)
         if method is not None:
@@ -70,6 +70,8 @@ class InputHandler:
     def on_deactivate(self):
         """Focus lost: the releases of the keys held now go to another window."""
         self.keys.clear()
+        if self.panel is not None:
+            self.panel.focus_lost()
 
     def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
         if self._panel_takes("mouse"):
@@ -88,5 +90,6 @@ class InputHandler:
         if self._backend is None or self._panel_takes("mouse"):
             return
         w, h = self.get_framebuffer_size()
-        hit = self.scene.pick(int(x), int(h - 1 - y), self._backend.read_ids())
+        sx, sy = w / max(self.width, 1), h / max(self.height, 1)  # HiDPI: pixels per point
+        hit = self.scene.pick(int(x * sx), int(h - 1 - y * sy), self._backend.read_ids())
         self.select(hit.entity if hit is not None else None)

@@ -8,7 +8,10 @@ Why held keys are tracked per physical key: X reports a key under the symbol its
 of it, at press and at release separately.  ``+`` is pressed as PLUS with Shift down and, when
 Shift goes up first, released as EQUAL; a set of held symbols then keeps PLUS forever and the
 camera zooms on its own.  So every symbol of one physical key maps to that key, a release under
-any of them ends it, and losing the focus (where releases never arrive) ends every key.
+any of them ends it, and losing the focus (where releases never arrive) ends every key.  On
+other layouts a modifier can turn a key into a symbol of no table at all (a German ``/`` is
+Shift+7, released as ``7`` when Shift goes up first): a release the table does not know ends
+every key that was pressed with a modifier down.
 """
 
 from __future__ import annotations
@@ -80,21 +83,38 @@ class HeldKeys:
                     self._action[symbol] = action
                     self._physical[symbol] = symbols[0]
         self._down: dict[int, str] = {}  # physical key -> action, while held
+        self._modified: set[int] = set()  # the physical keys pressed with a modifier down
+        locks = sum(getattr(key_module, n, 0) for n in ("MOD_CAPSLOCK", "MOD_NUMLOCK",
+                                                          "MOD_SCROLLLOCK"))
+        self._locks = locks
 
     def holds(self, symbol: int) -> bool:
         """Whether ``symbol`` is one of the held-key actions' symbols."""
         return symbol in self._action
 
-    def press(self, symbol: int) -> None:
+    def press(self, symbol: int, modifiers: int = 0) -> None:
         if symbol in self._action:
-            self._down[self._physical[symbol]] = self._action[symbol]
+            physical = self._physical[symbol]
+            self._down[physical] = self._action[symbol]
+            if modifiers & ~self._locks:
+                self._modified.add(physical)
+            else:
+                self._modified.discard(physical)
 
     def release(self, symbol: int) -> None:
-        self._down.pop(self._physical.get(symbol), None)
+        physical = self._physical.get(symbol)
+        if physical is None:  # a symbol of no table: a modifier made it; end what it changed
+            for key in self._modified:
+                self._down.pop(key, None)
+            self._modified.clear()
+            return
+        self._down.pop(physical, None)
+        self._modified.discard(physical)
 
     def clear(self) -> None:
         """Every key up (focus lost, a text field took the keyboard)."""
         self._down.clear()
+        self._modified.clear()
 
     @property
     def actions(self) -> set[str]:

@@ -98,7 +98,14 @@ class MenuPanel:
 
     # ----------------------------------------------------------- drawing
 
-    def draw(self, fps: float, backend: str, message: str = "") -> None:
+    def focus_lost(self) -> None:
+        """The window lost the focus: imgui's held keys and buttons are up too."""
+        self.imgui.set_current_context(self.context)
+        self.imgui.get_io().add_focus_event(False)
+
+    def draw(self, fps: float, backend: str, message: str = "", shown: bool = True) -> None:
+        """One frame of the panel.  Hidden (U), it still runs an empty frame: imgui takes the
+        events queued meanwhile, and stops claiming the mouse and the keyboard."""
         imgui = self.imgui
         imgui.set_current_context(self.context)
         now = time.perf_counter()
@@ -106,6 +113,9 @@ class MenuPanel:
         self._clock = now
         self.rects = {}
         imgui.new_frame()
+        if not shown:
+            imgui.end_frame()
+            return
         imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
         expanded, _ = imgui.begin("Menu", None, imgui.WindowFlags_.always_auto_resize)

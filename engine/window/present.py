@@ -66,7 +66,8 @@ class FramePresenter:
             return
         rgb = self._backend.read_color()  # top row first: a negative pitch says so
         self.switch_to()  # a headless gl backend drew in its own context
-        pyglet.image.ImageData(w, h, "RGB", rgb.tobytes(), pitch=-3 * w).blit(0, 0)
+        pyglet.image.ImageData(w, h, "RGB", rgb.tobytes(), pitch=-3 * w).blit(
+            0, 0, width=self.width, height=self.height)  # framebuffer pixels onto the window
 
     def check_gl(self, doing: str) -> None:
         """Raise WindowGLError when the window's GL context has an error flag set."""
