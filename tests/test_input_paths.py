@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from generator.cli import main as generator_main
+from tests.litball import lit_ball_scene
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 LONG = "m" * 300
@@ -162,13 +163,7 @@ def test_engine_number_arguments_refuse_what_python_would_half_take(argv, capsys
 @pytest.fixture(scope="module")
 def big_scene(tmp_path_factory):
     """A scene that takes seconds to load and to draw: time for a Ctrl-C to land in the work."""
-    folder = tmp_path_factory.mktemp("big")
-    assert generator_main(["sphere", "1", "400", "400", str(folder / "ball.3d")]) == 0
-    (folder / "s.xml").write_text(
-        "<world><window width='256' height='256'/><camera><position x='0' y='0' z='4'/>"
-        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='2' posY='3' "
-        "posZ='4'/></lights><group><models><model file='ball.3d'/></models></group></world>")
-    return folder / "s.xml"
+    return lit_ball_scene(tmp_path_factory.mktemp("big"), 400, (256, 256))
 
 
 @pytest.mark.parametrize("argv", [["info"], ["validate"], ["render", "-o", "anim.gif", "--frames",
@@ -198,5 +193,12 @@ def test_a_30_gb_sparse_model_is_refused_before_it_is_read(folder):
     with open(huge, "wb") as handle:
         handle.truncate(30 * 2**30)  # sparse: no disk used, 30 GiB to read
     (folder / "s.xml").write_text(scene_with("huge.3d"))
+    # the scene's memory budget refuses it first; the reader's own cap holds for direct reads
     one_error_line(run("engine.cli", "validate", "s.xml", cwd=folder),
-                   "model file is too large (30,720 MiB; the limit is 1024 MiB)")
+                   "loading would need about 720.0 GiB", "1 model of 30,720 MiB")
+    from engine.core.errors import FormatError
+    from engine.io import read_obj
+
+    with pytest.raises(FormatError, match=r"model file is too large \(30,720 MiB; the limit "
+                                          r"is 1024 MiB\)"):
+        read_obj(huge)

@@ -21,19 +21,14 @@ from PIL import Image
 from engine.cli import main as engine_main
 from engine.io import SceneBuilder, read_obj
 from generator.cli import main as generator_main
+from tests.litball import lit_ball_scene
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
 
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("scene")
-    assert generator_main(["sphere", "1", "8", "4", str(folder / "ball.3d")]) == 0
-    (folder / "s.xml").write_text(
-        "<world><window width='32' height='24'/><camera><position x='0' y='0' z='4'/>"
-        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='2' posY='3' "
-        "posZ='4'/></lights><group><models><model file='ball.3d'/></models></group></world>")
-    return folder / "s.xml"
+    return lit_ball_scene(tmp_path_factory.mktemp("scene"), 8, (32, 24))
 
 
 def write_model(path: Path) -> int:
