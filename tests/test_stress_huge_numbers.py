@@ -101,3 +101,23 @@ def test_a_field_of_view_too_narrow_for_its_tangent_is_the_framing_camera(tmp_pa
     assert any("a field of view of 4.94066e-324 degrees is too narrow" in r.getMessage()
                for r in caplog.records)
     assert images["soft"].max() > 100
+
+
+def test_a_transform_that_overflows_is_one_warning_and_not_drawn(tmp_path, caplog):
+    """Found by the long fuzz run: scales of 1e308 in a row printed numpy's overflow warnings
+    from the transform and bounds kernels, every frame."""
+    assert generator_main(["box", "1", "1", str(tmp_path / "box.3d")]) == 0
+    rest = ("<group><models><model file='box.3d'/></models></group></world>")
+    head = (f"<world><window width='64' height='64'/><camera>{CAMERA}</camera><lights>{LIGHT}"
+            "</lights>")
+    (tmp_path / "huge.xml").write_text(
+        head + "<group><transform><scale x='1e308' y='1e308' z='1e308'/></transform><group>"
+        "<transform><scale x='1e308' y='1' z='1'/></transform><models><model file='box.3d'/>"
+        "</models></group></group>" + rest)
+    (tmp_path / "plain.xml").write_text(head + rest)
+    with caplog.at_level(logging.WARNING):
+        images = draw(tmp_path / "huge.xml")
+    said = {r.getMessage() for r in caplog.records if "overflows float64" in r.getMessage()}
+    assert len(said) == 1 and "huge.xml:1:" in said.pop()
+    for backend, image in draw(tmp_path / "plain.xml").items():
+        assert np.array_equal(images[backend], image)

@@ -26,7 +26,7 @@ from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
 from engine.ecs.cameras import player_placement
 from engine.ecs.components import (
-    BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Player, Texture,
+    BoundingSphere, Camera, Group, Light, Material, Mesh, Name, Parent, Player, Source, Texture,
     Transform, WorldTransform,
 )
 from engine.ecs.stores import MeshStore, TextureStore
@@ -36,6 +36,7 @@ from engine.io.budget import check_scene
 from engine.io.scene_desc import SceneDesc
 
 _world_ids = itertools.count(1)
+log = logging.getLogger("engine.ecs")
 
 
 #: the largest material value (colour component or shininess) drawn
@@ -63,6 +64,7 @@ class Scene:
         self.meshes, self.textures = MeshStore(), TextureStore()
         self._world = f"engine.scene.{next(_world_ids)}"
         self.timings: dict[str, float] = {}
+        self._overflow_said = False
         cache = AssetCache(assets)
         # over the memory budget (with ``backend``'s texture copies when it is known): refused
         # before a model is parsed or an image decoded
@@ -120,7 +122,9 @@ class Scene:
         groups = [GroupSpec(e, parent_of.get(e), t.steps, driven=e in players)
                   for e, (_, t) in esper.get_components(Group, Transform)]
         models = [ModelSpec(e, parent_of[e], m.handle) for e, m in esper.get_component(Mesh)]
-        arrays = self.arrays = SceneArrays(groups, models, self.meshes.centers, self.meshes.radii)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflows are said by update()
+            arrays = self.arrays = SceneArrays(groups, models, self.meshes.centers,
+                                               self.meshes.radii)
         if getattr(self, "_player_placement", None) is not None:
             self.set_player_matrix(self._player_placement)
         n_groups = len(arrays.entity)
@@ -159,11 +163,21 @@ class Scene:
         Per-system wall times in milliseconds are left in ``self.timings`` (esper's own
         timed_process rounds to whole milliseconds, too coarse for a 3 ms frame)."""
         t = float(t)
-        with self.active():
+        # a transform of huge but finite numbers (scales of 1e308 in a row) overflows: such a
+        # group's matrices and spheres go non-finite, culling never counts it visible, and
+        # the scene says so once instead of numpy printing warnings every frame
+        with self.active(), np.errstate(over="ignore", invalid="ignore"):
             for system in self.systems:
                 start = time.perf_counter()
                 system.process(t)
                 self.timings[type(system).__name__] = (time.perf_counter() - start) * 1e3
+        if not self._overflow_said and not np.isfinite(self.arrays.world).all():
+            self._overflow_said = True
+            row = int(np.flatnonzero(~np.isfinite(self.arrays.world).all(axis=(1, 2)))[0])
+            source = self.component(int(self.arrays.entity[row]), Source)
+            where = f"{source.pos}: " if source is not None and source.pos else ""
+            log.warning("%sthis group's transform overflows float64 at t = %g s: it and what "
+                        "it holds are not drawn", where, t)
 
     def set_player_matrix(self, matrix: np.ndarray) -> None:
         """Place the third-person player: its root group's matrix becomes ``matrix`` @ the
@@ -199,6 +213,7 @@ class Scene:
     def bounds(self) -> tuple[np.ndarray, float]:
         """The sphere around every root's sphere: (centre (3,), radius; < 0 for an empty scene)."""
         roots = np.flatnonzero(self.arrays.parent < 0)  # group rows come first in spheres
+        roots = roots[np.isfinite(self.arrays.spheres[roots]).all(axis=1)]  # overflowed: none
         if not len(roots):
             return np.zeros(3), -1.0
         c, r = merge_spheres(self.arrays.spheres[roots, :3], self.arrays.spheres[roots, 3],
