@@ -39,7 +39,7 @@ def _describe(mode: int) -> str | None:
     return None
 
 
-def _temporary_prefix(folder: Path, name: str) -> str:
+def temporary_prefix(folder: Path, name: str) -> str:
     """``.NAME.``, NAME cut (in bytes) so that the temporary's whole name fits the folder."""
     try:
         limit = os.pathconf(folder, "PC_NAME_MAX")
@@ -97,7 +97,7 @@ def atomic_output(path: str | os.PathLike, mode: str = "wb"):
             return
     folder = target.parent if str(target.parent) else Path(".")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(folder, target.name),
+        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(folder, target.name),
                                    suffix=".tmp", dir=folder)
     except FileNotFoundError:
         raise UsageError(f"cannot write {shown}: folder {folder} does not exist") from None

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 
@@ -27,7 +28,7 @@ from engine.core.frame import RenderOptions
 from engine.core.memory import MEMORY_BUDGET, release_freed_memory
 from engine.io.budget import texture_backend_bytes
 from engine.ecs.frame import build_frame
-from engine.io.atomic import atomic_output
+from engine.io.atomic import atomic_output, temporary_prefix
 
 
 #: Peak bytes per pixel of one frame, per backend (another backend: the soft backend's figure);
@@ -160,7 +161,8 @@ def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, 
 
     where = folder or "."
     try:
-        staging = tempfile.mkdtemp(prefix=f".{name[:200]}.", suffix=".tmp", dir=where)
+        staging = tempfile.mkdtemp(prefix=temporary_prefix(Path(where), name), suffix=".tmp",
+                                   dir=where)
     except FileNotFoundError:
         raise UsageError(f"cannot write {os.path.join(folder, name)}: folder {where} does not "
                          "exist") from None
