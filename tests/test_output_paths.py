@@ -245,3 +245,12 @@ def test_numbered_frames_are_all_or_nothing_on_a_signal(scene, tmp_path, signal_
     assert proc.returncode == (130 if signal_name == "SIGINT" else 143), err
     assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("pattern, fmt", [("f_%d.jpg", "JPEG"), ("f_%d.bmp", "BMP"),
+                                          ("f_%d", "PNG")])
+def test_numbered_frames_are_written_in_their_names_format(scene, tmp_path, pattern, fmt):
+    assert engine_main(["render", str(scene), "-o", str(tmp_path / pattern), "--frames", "2",
+                        "--backend", "soft"]) == 0
+    for i in range(2):
+        assert Image.open(tmp_path / (pattern % i)).format == fmt

@@ -169,16 +169,17 @@ def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, 
     except OSError as exc:
         raise UsageError(f"cannot write {os.path.join(folder, name)}: {exc.strerror}") from None
     placed = []
+    suffix = os.path.splitext(name)[1]  # staged in the frames' own format (PNG without one)
     try:
         for i in range(frames):
             save_image(render(scene, start + i / fps, size, options, backend),
-                       os.path.join(staging, f"{i}.png"))
+                       os.path.join(staging, f"{i}{suffix}"))
             if progress is not None:
                 progress(i + 1, frames)
         for i in range(frames):
             target = os.path.join(folder, name % i)
             new = not os.path.lexists(target)
-            with open(os.path.join(staging, f"{i}.png"), "rb") as done, \
+            with open(os.path.join(staging, f"{i}{suffix}"), "rb") as done, \
                     atomic_output(target) as out:
                 shutil.copyfileobj(done, out)
             if new:
