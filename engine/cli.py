@@ -155,12 +155,13 @@ def cmd_render(args) -> int:
                             shading=args.shading, texture_filter=args.texture_filter)
     from engine.backends import choose
 
-    scene, _, _ = _load(args, choose(args.backend)[0].name)
+    drawing, why = choose(args.backend)  # once: the budget, the message and the summary
+    scene, _, _ = _load(args, drawing.name)
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
         _check_animation_output(args.output)
     if args.backend == "auto":
-        print(f"engine: {choose('auto')[1]}", file=sys.stderr)
+        print(f"engine: {why}", file=sys.stderr)
     if animation:
         from engine.render.offscreen import render_animation
 
@@ -171,7 +172,7 @@ def cmd_render(args) -> int:
         render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
                          options, args.backend, progress if sys.stderr.isatty() else None)
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
-              f"{args.time:g} s ({choose(args.backend)[0].name} backend)")
+              f"{args.time:g} s ({drawing.name} backend)")
         return 0
     used = render_frame(scene, args.time, args.size, options, backend=args.backend)
     image = used.read_color()

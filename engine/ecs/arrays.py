@@ -177,6 +177,19 @@ class SceneArrays:
         for plan in self.merges_all if every else self.merges_dynamic:
             plan.apply(self.spheres)
 
+    def overflowing_group(self, every: bool = False) -> int | None:
+        """The group row of the first model whose sphere is not finite (its transform
+        overflowed), among the moving models (or all, with ``every``); None when there is none.
+        One sum over the spheres in the common case: no per-frame scan of every matrix."""
+        g = self._g
+        m = len(self.model_entity) if every else self.moving_models
+        spheres = self.spheres[g:g + m]
+        with np.errstate(over="ignore", invalid="ignore"):
+            if np.isfinite(spheres.sum()):
+                return None
+        bad = np.flatnonzero(~np.isfinite(spheres).all(axis=1))
+        return int(self.model_group[bad[0]]) if len(bad) else None  # None: the sum overflowed
+
     def cull(self, clip_from_world: np.ndarray) -> np.ndarray:
         """visible (G + M,): the sphere meets the frustum and so do all its ancestors'."""
         planes = frustum_planes(clip_from_world)

@@ -64,7 +64,7 @@ class Scene:
         self.meshes, self.textures = MeshStore(), TextureStore()
         self._world = f"engine.scene.{next(_world_ids)}"
         self.timings: dict[str, float] = {}
-        self._overflow_said = False
+        self._overflow_said, self._overflow_checked = False, False
         cache = AssetCache(assets)
         # over the memory budget (with ``backend``'s texture copies when it is known): refused
         # before a model is parsed or an image decoded
@@ -117,6 +117,7 @@ class Scene:
     def _rebuild(self) -> None:
         """Derive the dense arrays from the components (after loading or editing), and attach
         the WorldTransform / BoundingSphere views to every group and model."""
+        self._overflow_checked = False  # new rows: look at every model once more
         parent_of = {e: p.entity for e, p in esper.get_component(Parent)}
         players = {e for e, _ in esper.get_component(Player)}
         groups = [GroupSpec(e, parent_of.get(e), t.steps, driven=e in players)
@@ -171,13 +172,15 @@ class Scene:
                 start = time.perf_counter()
                 system.process(t)
                 self.timings[type(system).__name__] = (time.perf_counter() - start) * 1e3
-        if not self._overflow_said and not np.isfinite(self.arrays.world).all():
-            self._overflow_said = True
-            row = int(np.flatnonzero(~np.isfinite(self.arrays.world).all(axis=(1, 2)))[0])
-            source = self.component(int(self.arrays.entity[row]), Source)
-            where = f"{source.pos}: " if source is not None and source.pos else ""
-            log.warning("%sthis group's transform overflows float64 at t = %g s: it and what "
-                        "it holds are not drawn", where, t)
+        if not self._overflow_said:  # the static rows once, then the moving ones
+            row = self.arrays.overflowing_group(every=not self._overflow_checked)
+            self._overflow_checked = True
+            if row is not None:
+                self._overflow_said = True
+                source = self.component(int(self.arrays.entity[row]), Source)
+                where = f"{source.pos}: " if source is not None and source.pos else ""
+                log.warning("%sthis group's transform overflows float64 at t = %g s: it and "
+                            "what it holds are not drawn", where, t)
 
     def set_player_matrix(self, matrix: np.ndarray) -> None:
         """Place the third-person player: its root group's matrix becomes ``matrix`` @ the

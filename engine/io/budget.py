@@ -14,7 +14,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 
-from engine.core.errors import BudgetError, EngineError
+from engine.core.errors import BudgetError
 from engine.core.memory import MEMORY_BUDGET
 
 #: peak bytes while one model file is parsed, per byte of the file
@@ -98,9 +98,7 @@ def texture_pixels(path) -> tuple[int, int]:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # sizes checked here
             with Image.open(handle) as img:
                 width, height = img.size
-    except (OSError, EngineError, ValueError, Image.DecompressionBombError):
-        return 0, 0
-    except Exception:  # noqa: BLE001 - a header Pillow cannot parse: the load says so
+    except Exception:  # noqa: BLE001 - unreadable, or a header Pillow cannot parse: the load says so
         return 0, 0
     decoded = width * height
     if decoded > MAX_TEXTURE_PIXELS:  # refused by the loader without decoding

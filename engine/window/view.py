@@ -17,6 +17,15 @@ def _next(choices: tuple, current):
     return choices[(choices.index(current) + 1) % len(choices)]
 
 
+def _flips(option: str):
+    """A toggle method: the render option ``option`` (a bool) turned over."""
+    def toggle(self):
+        setattr(self.options, option, not getattr(self.options, option))
+
+    toggle.__name__ = f"toggle_{option}"
+    return toggle
+
+
 def longest_period(scene) -> float:
     """The longest period of the scene's timed steps in seconds (0 for a still scene): the
     range of the panel's time slider."""
@@ -54,23 +63,12 @@ class ViewState:
     def toggle_fill(self):
         self.options.polygon = "line" if self.filled() else "fill"
 
-    def toggle_cull(self):
-        self.options.cull_back = not self.options.cull_back
-
-    def toggle_axes(self):
-        self.options.axes = not self.options.axes
-
-    def toggle_curves(self):
-        self.options.curves = not self.options.curves
-
-    def toggle_bounds(self):
-        self.options.bounds = not self.options.bounds
-
-    def toggle_normals(self):
-        self.options.normals = not self.options.normals
-
-    def toggle_lod(self):
-        self.options.lod = not self.options.lod
+    toggle_cull = _flips("cull_back")
+    toggle_axes = _flips("axes")
+    toggle_curves = _flips("curves")
+    toggle_bounds = _flips("bounds")
+    toggle_normals = _flips("normals")
+    toggle_lod = _flips("lod")
 
     def next_shading(self):
         self.options.shading = _next(SHADING_MODES, self.options.shading)
