@@ -5,9 +5,9 @@ The models are written by the project's own ``generator`` (the command lines bel
 written with Pillow into ``FOLDER/textures/``.  FOLDER defaults to this script's folder, where the
 scenes are; neither models nor textures are committed (examples/.gitignore).
 
-A file already up to date is left alone: a model whose first line is its generator command
-(``# sphere 1 32 16``, which the generator writes) and a texture whose bytes are those it would
-write.  Running the script again is therefore quick and changes nothing.
+A file already up to date is left alone: a model or a texture whose bytes are those the generator
+or the painter here would write (so models written by an older generator, e.g. with another
+texture layout, are replaced).  Running the script again is therefore quick and changes nothing.
 
 Texture coordinates follow OpenGL: t = 0 is the bottom row of the image.  Every texture is a
 function of the texel centres (u, t) so that each layout reads as the generator's docstrings
@@ -16,6 +16,7 @@ describe it (``generator/primitives/box.py``, ``cylinder.py``, ``plugins/ring.py
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import sys
@@ -50,8 +51,6 @@ MODELS = (
     # ring.xml: the plugin primitive (plugins/ring.py, entry point cgengine.primitives)
     "ring 1.35 2.4 96",
 )
-
-_COMMAND_PREFIX = "# "
 
 
 def model_name(command: str) -> str:
@@ -190,14 +189,6 @@ def png_bytes(image: np.ndarray) -> bytes:
 # ---------------------------------------------------------------------- building
 
 
-def _model_is_current(path: Path, command: str) -> bool:
-    try:
-        with open(path, encoding="ascii", errors="replace") as f:
-            return f.readline().rstrip("\n") == _COMMAND_PREFIX + command
-    except OSError:
-        return False
-
-
 def _write_atomically(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_bytes(data)
@@ -219,11 +210,22 @@ def build(folder: str | os.PathLike = HERE) -> list[Path]:
     written = []
     for command in MODELS:
         path = folder / "models" / model_name(command)
-        if _model_is_current(path, command):
+        fresh = path.with_name(f".{path.name}.{os.getpid()}.new")
+        argv = [*command.split(), str(fresh)]
+        with contextlib.redirect_stdout(io.StringIO()):  # "wrote .box_1_1.3d.123.new: ..."
+            failed = generator(argv) != 0
+        if failed:                               # the generator printed the error
+            fresh.unlink(missing_ok=True)
+            raise RuntimeError(f"generator {' '.join(argv[:-1])} failed")
+        try:
+            current = path.read_bytes() == fresh.read_bytes()
+        except OSError:
+            current = False
+        if current:
+            fresh.unlink()
             continue
-        argv = [*command.split(), str(path)]
-        if generator(argv) != 0:                # it prints "wrote PATH: ..." or the error
-            raise RuntimeError(f"generator {' '.join(argv)} failed")
+        os.replace(fresh, path)
+        print(f"wrote {path}")
         written.append(path)
     for name, draw in TEXTURES.items():
         path = folder / "textures" / name

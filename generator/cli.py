@@ -1,6 +1,6 @@
 """``generator``: write primitive models as ``.3d`` files.
 
-    generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N]
+    generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N] [--uv original]
     generator PRIMITIVE --help
     generator solarSystem [SUN ROCKY GAS TIME] DIR [--seed N] [--asteroids N]
     generator list
@@ -22,7 +22,7 @@ from engine.core.memory import MEMORY_BUDGET
 from engine.io.atomic import atomic_output
 from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
 from generator.params import keyword, parse_arguments
-from generator.registry import Primitive, Registry, default_registry
+from generator.registry import UV_LAYOUTS, Primitive, Registry, default_registry
 
 #: Sizes (radii, lengths...) are 0 or 1/MAX_SIZE..MAX_SIZE in magnitude: beyond ~1e154 a size
 #: squared overflows to inf, below ~1e-154 it underflows to 0 (NaN normals).
@@ -37,7 +37,7 @@ FILE_BYTES_PER_VERTEX = 85
 FILE_BYTES_PER_TRIANGLE = 60
 
 TOP_HELP = """\
-usage: generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N]
+usage: generator PRIMITIVE ARGS... OUTPUT [--force] [--digits N] [--uv original]
        generator PRIMITIVE --help
        generator {solar}
        generator list
@@ -57,6 +57,9 @@ commands:
 options:
   --force       generate even when the estimated memory exceeds the budget
   --digits N    significant digits of the numbers written (default {digits})
+  --uv LAYOUT   texture layout: readable (default; seen from outside every texture reads
+                unmirrored, t up) or original (the original generator's layouts of plane,
+                box, cone, cylinder, torus and patch, for textures painted for them)
   --version     print the version
 """
 
@@ -105,8 +108,8 @@ def check_budget(prim: Primitive, values: dict, force: bool) -> None:
             f"about {_format_bytes(size)}; use --force to generate it anyway")
 
 
-def _take_options(words: list[str]) -> tuple[list[str], bool, int]:
-    force, digits, rest = False, DEFAULT_DIGITS, []
+def _take_options(words: list[str]) -> tuple[list[str], bool, int, str]:
+    force, digits, uv, rest = False, DEFAULT_DIGITS, "readable", []
     it = iter(words)
     for word in it:
         if word == "--force":
@@ -116,17 +119,19 @@ def _take_options(words: list[str]) -> tuple[list[str], bool, int]:
             if not value.isdigit() or not 1 <= int(value) <= 17:
                 raise UsageError(f"--digits takes an integer from 1 to 17, got '{value}'")
             digits = int(value)
+        elif word == "--uv" or word.startswith("--uv="):
+            uv = word.partition("=")[2] or next(it, "")
+            if uv not in UV_LAYOUTS:
+                raise UsageError(f"--uv takes {' or '.join(UV_LAYOUTS)}, got '{uv}'")
         else:
             rest.append(word)
-    return rest, force, digits
+    return rest, force, digits, uv
 
 
-def generate(registry: Registry, name: str, words: list[str], transform=None) -> str:
-    """Run one primitive command (``words`` = its arguments, output last).  Returns a summary.
-    ``transform``, when given, takes the generated MeshData and returns the one to write (the
-    validation scenes use it for the teacher's texture coordinates)."""
+def generate(registry: Registry, name: str, words: list[str]) -> str:
+    """Run one primitive command (``words`` = its arguments, output last).  Returns a summary."""
     prim = registry.get(name)
-    words, force, digits = _take_options(words)
+    words, force, digits, uv = _take_options(words)
     if not words:
         raise UsageError(f"{name}: missing arguments; usage: generator {prim.usage}")
     *args, output = words
@@ -141,10 +146,9 @@ def generate(registry: Registry, name: str, words: list[str], transform=None) ->
     check_budget(prim, values, force)
     written = 0
     with atomic_output(output) as out:  # fails fast on an unwritable path, before the work
-        mesh = prim.generate(**values)
-        if transform is not None:
-            mesh = transform(mesh)
-        for block in iter_3d(mesh, " ".join([name, *args]), digits):
+        mesh = prim.build(values, uv)
+        command = [name, *args] + (["--uv", uv] if uv != "readable" and prim.original_uv else [])
+        for block in iter_3d(mesh, " ".join(command), digits):
             written += out.write(block)
     return (f"wrote {output}: {mesh.vertex_count} vertices, {mesh.triangle_count} triangles "
             f"({_format_bytes(written)})")

@@ -12,17 +12,25 @@ The in-repository ``plugins`` package is registered the same way and no other (d
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import metadata
 
-from engine.core.errors import PluginError, RegistryError
+from engine.core.errors import PluginError, RegistryError, UsageError
 from engine.core.mesh import MeshData
 from generator.params import Param
 
 ENTRY_POINT_GROUP = "cgengine.primitives"
+
+#: Texture layouts a primitive can be written with (``generator ... --uv LAYOUT``).  "readable":
+#: the one convention of every primitive (README, "Texture layouts"): seen from outside, s grows
+#: to the right and t upwards.  "original": the original generator's layouts, for textures painted
+#: for them; only primitives whose layout changed declare it (``original_uv``), the others write
+#: their one layout under either name.
+UV_LAYOUTS = ("readable", "original")
 
 log = logging.getLogger("generator")
 
@@ -39,6 +47,8 @@ class Primitive:
     check:
         optional; called with the same arguments, raises UsageError for combinations the
         individual constraints cannot express (e.g. an inner radius above the outer one).
+    original_uv:
+        whether ``generate`` also takes ``uv="readable" | "original"`` (see UV_LAYOUTS).
     """
 
     name: str
@@ -48,22 +58,33 @@ class Primitive:
     estimate: Callable[..., tuple[int, int]]
     check: Callable[..., None] | None = None
     source: str = "built-in"
+    original_uv: bool = False
 
     @property
     def usage(self) -> str:
         return " ".join([self.name, *(p.metavar for p in self.params), "OUTPUT"])
 
-    def __call__(self, **kwargs) -> MeshData:
+    def __call__(self, uv: str = "readable", **kwargs) -> MeshData:
         if self.check is not None:
             self.check(**kwargs)
-        return self.generate(**kwargs)
+        return self.build(kwargs, uv)
+
+    def build(self, values: dict, uv: str = "readable") -> MeshData:
+        """The mesh for already checked ``values`` in texture layout ``uv`` (UV_LAYOUTS)."""
+        if uv not in UV_LAYOUTS:
+            raise UsageError(f"unknown texture layout '{uv}' (choose {' or '.join(UV_LAYOUTS)})")
+        if self.original_uv:
+            return self.generate(**values, uv=uv)
+        return self.generate(**values)
 
 
-def primitive(name: str, summary: str, *params: Param, estimate, check=None):
+def primitive(name: str, summary: str, *params: Param, estimate, check=None,
+              original_uv: bool = False):
     """Decorator turning a generating function into a :class:`Primitive` (not yet registered)."""
 
     def wrap(function) -> Primitive:
-        return Primitive(name, summary, tuple(params), function, estimate, check)
+        return Primitive(name, summary, tuple(params), function, estimate, check,
+                         original_uv=original_uv)
 
     return wrap
 
@@ -122,8 +143,7 @@ class Registry:
 
 
 def _with_source(prim: Primitive, source: str) -> Primitive:
-    return Primitive(prim.name, prim.summary, prim.params, prim.generate, prim.estimate,
-                     prim.check, source)
+    return dataclasses.replace(prim, source=source)
 
 
 def default_registry() -> Registry:

@@ -41,7 +41,7 @@ def _ours(header: str, folder):
         args[0] = str(folder / args[0].rsplit("/", 1)[-1])
         if not (folder / args[0]).exists():
             args[0] = str(folder.parent.parent / "seed-project" / "patches" / args[0].rsplit("/", 1)[-1])
-    return name, prim(**parse_arguments(name, prim.params, args))
+    return name, prim(uv="original", **parse_arguments(name, prim.params, args))
 
 
 def _models(shared):
@@ -73,7 +73,8 @@ def test_every_original_model_describes_the_same_surface(shared):
                                    "cylinderSingleTexture.3d", "cylinderMultiTexture.3d",
                                    "torus.3d", "teapot.3d"])
 def test_texture_coordinates_agree_with_the_original(shared, model):
-    """Same (position, texcoord) pairs, so the teacher's textured scenes map the same way."""
+    """Same (position, texcoord) pairs with ``--uv original``, so textures painted for the
+    original's layouts map the same way."""
     path = shared / "seed-project" / "models" / model
     _, mesh = _ours(path.read_text().split("\n", 1)[0], path.parent)
     theirs = read_obj(path)

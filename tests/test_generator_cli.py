@@ -52,6 +52,22 @@ def test_multi_textured_word_and_patch(tmp_path, capsys, teapot):
     assert read_obj(tmp_path / "t.3d").triangle_count == 32 * 2 * 16
 
 
+def test_uv_original_writes_the_original_layout_and_says_so_in_the_header(tmp_path, capsys):
+    from generator.registry import default_registry
+
+    code, _, err = run(capsys, "box", "2", "1", str(tmp_path / "b.3d"), "--uv", "original")
+    assert code == 0, err
+    assert (tmp_path / "b.3d").read_text().split("\n", 1)[0] == "# box 2 1 --uv original"
+    original = default_registry().get("box")(length=2.0, divisions=1, uv="original")
+    written = read_obj(tmp_path / "b.3d")
+    assert abs(written.texcoords - original.texcoords).max() < 1e-6
+    # The default is the readable layout; a primitive with one layout writes it under either name.
+    assert run(capsys, "box", "2", "1", str(tmp_path / "r.3d"), "--uv=readable")[0] == 0
+    assert abs(read_obj(tmp_path / "r.3d").texcoords - written.texcoords).max() > 0.5
+    assert run(capsys, "sphere", "1", "8", "4", str(tmp_path / "s.3d"), "--uv", "original")[0] == 0
+    assert (tmp_path / "s.3d").read_text().startswith("# sphere 1 8 4\n")
+
+
 def test_list_and_help(capsys):
     code, out, _ = run(capsys, "list")
     assert code == 0
@@ -85,6 +101,9 @@ def test_list_and_help(capsys):
         (["sphere", "1", "10", "10", "/no/such/dir/out.3d"], "folder /no/such/dir does not exist"),
         (["sphere", "1", "100000", "100000", "out.3d"], "use --force"),
         (["sphere", "1", "10", "10", "out.3d", "--digits", "0"], "--digits takes an integer"),
+        (["box", "1", "2", "out.3d", "--uv", "mirrored"], "--uv takes readable or original, "
+                                                         "got 'mirrored'"),
+        (["box", "1", "2", "out.3d", "--uv"], "--uv takes readable or original, got ''"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, monkeypatch, argv, message):

@@ -20,6 +20,7 @@ STAR = textwrap.dedent('''
     import numpy as np
     from engine.core.mesh import MeshData
     from generator import Float, Int, primitive
+    from generator.surface import flat_texcoords
 
     @primitive("star", "flat star facing +Y", Float("radius", "tip radius"),
                Int("points", "number of tips", minimum=3),
@@ -31,7 +32,7 @@ STAR = textwrap.dedent('''
         pos = np.vstack([[0.0, 0.0, 0.0], ring])
         k = np.arange(2 * points)
         tris = np.stack([np.zeros_like(k), (k + 1) % (2 * points) + 1, k + 1], 1)
-        uv = 0.5 + pos[:, [0, 2]] / (2 * radius)
+        uv = flat_texcoords(pos[:, [0, 2]], True, 2 * radius)
         return MeshData(pos, tris, np.tile([0.0, 1.0, 0.0], (len(pos), 1)), uv)
 
     sphere = star.__class__("sphere", "clashes with the built-in", star.params, star.generate,

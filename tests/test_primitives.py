@@ -97,7 +97,9 @@ def test_plane_layout():
     m = make("plane", length=4.0, divisions=2)
     assert np.allclose(m.positions[:, 1], 0) and np.allclose(m.normals, [0, 1, 0])
     corner = np.flatnonzero(np.all(np.isclose(m.positions, [2.0, 0.0, -2.0]), axis=1))
-    assert np.allclose(m.texcoords[corner], [[0.0, 1.0]])  # s along +Z, t along +X
+    assert np.allclose(m.texcoords[corner], [[1.0, 1.0]])  # s along +X, t along -Z
+    original = make("plane", length=4.0, divisions=2, uv="original")
+    assert np.allclose(original.texcoords[corner], [[0.0, 1.0]])  # s along +Z, t along +X
 
 
 def test_box_single_texture_shows_whole_image_on_every_face():
@@ -106,8 +108,10 @@ def test_box_single_texture_shows_whole_image_on_every_face():
         face = np.all(np.isclose(m.normals, normal), axis=1)
         uv = m.texcoords[face]
         assert np.allclose(uv.min(axis=0), 0) and np.allclose(uv.max(axis=0), 1)
-    front_corner = np.all(np.isclose(m.positions, 1.0), axis=1) & (m.normals[:, 2] > 0.5)
-    assert np.allclose(m.texcoords[front_corner], [[1.0, 1.0]])
+    corner = np.all(np.isclose(m.positions, 1.0), axis=1)  # (1, 1, 1): top right of the front
+    for normal, uv in (((0, 0, 1), (1, 1)), ((1, 0, 0), (0, 1)), ((0, 1, 0), (1, 0))):
+        on = corner & np.all(np.isclose(m.normals, normal), axis=1)
+        assert np.allclose(m.texcoords[on], [uv]), normal
 
 
 def test_box_multi_texture_cross_layout():
@@ -175,6 +179,8 @@ def test_cylinder_stands_on_the_xz_plane_with_barrel_layout():
     top_centre = np.all(np.isclose(m.positions, [0, 3, 0]), axis=1)
     assert np.allclose(m.texcoords[bottom_centre], [[0.8125, 0.1875]])
     assert np.allclose(m.texcoords[top_centre], [[0.4375, 0.1875]])
+    top_front = np.all(np.isclose(m.positions, [0, 3, 2]), axis=1) & (m.normals[:, 1] > 0.5)
+    assert np.allclose(m.texcoords[top_front], [[0.4375, 0.1875 - 0.175]])  # front at the bottom
     side = np.abs(m.normals[:, 1]) < 0.5
     assert np.allclose(m.texcoords[side, 1].min(), 0.375) and np.allclose(m.texcoords[side, 1].max(), 1.0)
 

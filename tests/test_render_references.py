@@ -25,10 +25,11 @@ TEACHER_BOUNDS = {
     "test_3_2": (3.0, 1.0),
     "test_4_1": (1.0, None), "test_4_2": (1.0, None), "test_4_3": (1.0, None),
     "test_4_4": (1.5, None), "test_4_5": (2.5, None),
-    "test_4_6": (10.0, None),
+    "test_4_6": (9.0, None),
 }
-#: The teacher's fixed-function look (reference.TEACHER_LOOK) gets bounds of its own just above what it reaches (soft / gl: 4_3 0.45 / 0.50, 4_4 0.31 / 0.41,
-#: 4_5 0.31 / 0.41, 4_6 8.08 / 8.10), each below what the default look reaches there, so the
+#: The teacher's fixed-function look (reference.TEACHER_LOOK) gets bounds of its own just above
+#: what it reaches (soft / gl: 4_3 0.45 / 0.50, 4_4 0.31 / 0.41, 4_5 0.31 / 0.41, 4_6 with the
+#: generator's own models 7.97 / 7.99), each below what the default look reaches there, so the
 #: test fails if either half of the look stops working; 4_1 and 4_2 (flat faces, a directional
 #: light) are the same in both looks.
 TEACHER_LOOK_BOUNDS = {"test_4_1": 0.1, "test_4_2": 0.1, "test_4_3": 0.6, "test_4_4": 0.5,

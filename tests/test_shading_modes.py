@@ -16,7 +16,6 @@ from engine.ecs import load_scene
 from engine.io import write_3d
 from engine.render import metrics
 from engine.render.offscreen import render
-from engine.render.reference import teacher_texcoords
 
 SIZE = 96
 HEIGHT = 10.0  # the camera's height above the plane; fov 60
@@ -300,15 +299,16 @@ def test_options_are_validated():
 
 # ---------------------------------------------------------------- the teacher's texcoords
 
-def test_teacher_texcoords_of_the_plane_and_the_patch():
+def test_the_default_layouts_are_the_teachers_fitted_ones(teapot):
+    """docs/REFERENCES.md fitted the teacher's plane (x/L + 1/2, 1/2 - z/L) and patch
+    (1 - v, 1 - u); the generator's default layout is both, the original's is neither."""
     from generator.registry import default_registry
 
-    plane = teacher_texcoords("plane", default_registry().get("plane")(length=2, divisions=3))
+    registry = default_registry()
+    plane = registry.get("plane")(length=2, divisions=3)
     p, uv = plane.positions, plane.texcoords
     assert np.allclose(uv[:, 0], (p[:, 0] + 1) / 2) and np.allclose(uv[:, 1], (1 - p[:, 2]) / 2)
-    mesh = MeshData(np.zeros((2, 3)) + [[0, 0, 0], [1, 0, 0]], np.zeros((0, 3), int),
-                    texcoords=np.array([[0.1, 0.3], [1.0, 0.0]]))
-    assert np.allclose(teacher_texcoords("patch", mesh).texcoords, [[0.7, 0.9], [1.0, 0.0]])
-    box = default_registry().get("box")(length=1, divisions=1)
-    before = box.texcoords.copy()
-    assert np.array_equal(teacher_texcoords("box", box).texcoords, before)
+    ours = registry.get("patch")(patch_file=str(teapot), tessellation=2)
+    theirs = registry.get("patch")(patch_file=str(teapot), tessellation=2, uv="original")
+    u, v = theirs.texcoords.T
+    assert np.allclose(ours.texcoords, np.stack([1 - v, 1 - u], 1))

@@ -7,17 +7,13 @@ every model with our generator into a scratch copy of the folder layout (the XML
 the textures linked) and renders from there.  (The original program's own model files in
 seed-tests/models triangulate box faces along the other diagonal, which shows in wireframe.)
 
-The teacher's own generator was not shipped, and it differs from the original's in two texture
-conventions, which only the textured scene (4_6) shows.  Fitted on 4_6.png (the high-pass error
-over each object's pixels, every swap and flip of the two coordinates tried; a sharp optimum
-each time, see docs/REFERENCES.md):
-
-* plane: ``(s, t) = (x/L + 1/2, 1/2 - z/L)`` (the original's is ``(z/L + 1/2, x/L + 1/2)``);
-* Bezier patch: ``(s, t) = (1 - v, 1 - u)`` per patch (the original's is ``(u, v)``).
-
-The box, sphere and cone are the original's.  ``regenerate_scene(..., teacher_uv=True)`` (the
-default) writes the plane and patch models with the teacher's; geometry is untouched.  The
-screenshots' other two traits, Gouraud shading and unmipmapped textures, are render options:
+The teacher's own generator was not shipped.  Its texture conventions were fitted on 4_6.png (the
+high-pass error over each object's pixels, every swap and flip of the two coordinates tried; a
+sharp optimum each time, see docs/REFERENCES.md): plane ``(x/L + 1/2, 1/2 - z/L)``, Bezier patch
+``(1 - v, 1 - u)``, box, sphere and cone as read from outside.  Those are this generator's
+default ("readable") layouts, so the scenes are rebuilt with the models any user would make; the
+original generator's layouts (``--uv original``) differ on the plane, the patch and the box.
+The screenshots' other two traits, Gouraud shading and unmipmapped textures, are render options:
 ``TEACHER_LOOK``.
 """
 
@@ -27,8 +23,6 @@ import os
 import re
 import shutil
 from pathlib import Path
-
-import numpy as np
 
 from engine.core.frame import RenderOptions
 from generator.cli import generate
@@ -53,33 +47,14 @@ def screenshot_of(scene: Path) -> tuple[Path, str]:
     return scene.with_name(f"{name}.png"), name
 
 
-def teacher_texcoords(name: str, mesh):
-    """``mesh`` with the teacher's texture coordinates for primitive ``name`` (see the module
-    docstring), in place; other primitives are returned as they are."""
-    if mesh.texcoords is None:
-        return mesh
-    if name == "plane":
-        p = mesh.positions
-        lo, span = p.min(axis=0), np.ptp(p, axis=0)
-        span[span == 0] = 1.0
-        mesh.texcoords = np.stack([(p[:, 0] - lo[0]) / span[0],
-                                   1.0 - (p[:, 2] - lo[2]) / span[2]], axis=1)
-    elif name == "patch":
-        uv = mesh.texcoords
-        mesh.texcoords = np.stack([1.0 - uv[:, 1], 1.0 - uv[:, 0]], axis=1)
-    return mesh
-
-
-def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path,
-                     teacher_uv: bool = True) -> Path:
+def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path, uv: str = "readable") -> Path:
     """Copy ``scene`` into ``ROOT/scenes/<phase>/``, generate its models into ``ROOT/models``
-    with our generator (with the teacher's plane and patch texture coordinates unless
-    ``teacher_uv`` is False), link ``ROOT/textures`` to the scene's textures, and return the
-    copy's path.  ROOT is ``scratch/teacher-uv`` or ``scratch/generator-uv``, so one scratch
-    folder serves both kinds; models already there are reused.  ``patch_folder`` holds the
+    with our generator in texture layout ``uv`` (``--uv``), link ``ROOT/textures`` to the
+    scene's textures, and return the copy's path.  ROOT is ``scratch/<uv>-uv``, so one scratch
+    folder serves both layouts; models already there are reused.  ``patch_folder`` holds the
     .patch files the commands name."""
     scene = Path(scene)
-    scratch = Path(scratch) / ("teacher-uv" if teacher_uv else "generator-uv")
+    scratch = Path(scratch) / f"{uv}-uv"
     phase_dir = scratch / "scenes" / scene.parent.name
     phase_dir.mkdir(parents=True, exist_ok=True)
     target = phase_dir / scene.name
@@ -100,8 +75,5 @@ def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path,
         if args[0] == "patch":
             args[1] = str(patch_folder / Path(args[1]).name)
         if not (models / output).exists():
-            name = args[0]
-            generate(registry, name, [*args[1:], str(models / output)],
-                     transform=(lambda mesh, name=name: teacher_texcoords(name, mesh))
-                     if teacher_uv else None)
+            generate(registry, args[0], [*args[1:], str(models / output), "--uv", uv])
     return target

@@ -2,7 +2,12 @@
 
 Position (Bernstein form): P(u, v) = sum_a sum_b B_a(u) B_b(v) C[a, b], where C[a, b] is control
 point ``idx[4a + b]`` -- v walks along each group of four indices, u across the groups, as in the
-original.  Each patch is its own (T+1)^2 grid with texcoord (u, v); u = i/T (rows), v = j/T.
+original.  Each patch is its own (T+1)^2 grid; u = i/T (rows), v = j/T.
+
+Texcoords ("readable"): (1 - v, 1 - u) on every patch -- with the normal P_v x P_u that is the
+orientation in which a texture reads unmirrored from outside, and the mapping the teacher's
+screenshots show (docs/REFERENCES.md).  ``--uv original``: the original generator's (u, v), which
+mirrors every patch.
 
 Each cell is split along its diagonal from (u_i+1, v_j) to (u_i, v_j+1), as the original did.
 
@@ -119,8 +124,9 @@ def _limit_normals(control, u, v, size):
     Path("patch-file", "the .patch file: patch count, 16 indices per patch, points"),
     Int("tessellation", "divisions along u and v of every patch"),
     estimate=_estimate,
+    original_uv=True,
 )
-def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
+def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> MeshData:
     patches = read_patch(patch_file)
     if patches.count == 0:
         raise FormatError("the file defines no patches", SourcePos(patch_file, 1))
@@ -155,7 +161,8 @@ def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
         mean, usable = _unit(normals[rows][have[rows]].sum(axis=0, keepdims=True), np.ones(1))
         normals[rows][~have[rows]] = mean[0] if usable[0] else (0.0, 1.0, 0.0)
 
-    i, j = (x.ravel() for x in np.meshgrid(t, t, indexing="ij"))
+    u, v = (x.ravel() for x in np.meshgrid(t, t, indexing="ij"))
+    texcoords = np.stack([u, v] if uv == "original" else [1 - v, 1 - u], 1)
     # d/du x d/dv is -N: flip to face N = P_v x P_u.  Cells split from (i+1, j) to (i, j+1), as
     # the original generator and the teacher's teapot screenshots do.
     tris = grid_triangles(n, n, flip=True, anti=True)
@@ -164,5 +171,5 @@ def bezier_patches(patch_file: str, tessellation: int) -> MeshData:
         pos.reshape(-1, 3),
         indices,
         normals,
-        np.tile(np.stack([i, j], 1), (len(control), 1)),
+        np.tile(texcoords, (len(control), 1)),
     )

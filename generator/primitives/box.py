@@ -1,11 +1,20 @@
 """``box LENGTH DIVISIONS [multi-textured]``: an axis-aligned cube centred at the origin.
 
 Six separate face grids (sharp edges need their own normals).  Face (i, j) grid vertex is
-``corner + ivec*i*L/N + jvec*j*L/N``.  Texture layouts follow the original generator:
+``corner + ivec*i*L/N + jvec*j*L/N`` (the original generator's grids and diagonals).
 
-* single texture: every face shows the whole image, u along ivec and v along jvec;
-* ``multi-textured``: a 4x3 cross (middle row left, front, right, back; top face above the front,
-  bottom face below it), face texcoord ``(s0 + i/(4N), t0 + j/(3N))``.
+Texcoords ("readable"): each face is seen from outside with s to the right and t up.  The four
+sides have t along +Y; the top is seen from above with the front (+Z) at the bottom of the
+picture, the bottom from below with the front at the top -- the rule of every flat face.  That is
+how a cube-map cross folds, so the two layouts agree:
+
+* single texture: every face shows the whole image so;
+* ``multi-textured``: a 4x3 cross, the middle row left (-X), front (+Z), right (+X), back (-Z),
+  the top above the front and the bottom below it; each face is its cell, edges shared across
+  the net's folds meet at the same texcoords.
+
+``--uv original``: the original generator's (i/N, j/N) along ivec and jvec (the -X, -Y and -Z
+faces mirrored, +X, top and bottom turned), as the cells at ``(s0 + i/(4N), t0 + j/(3N))``.
 """
 
 import numpy as np
@@ -16,25 +25,27 @@ from generator.registry import primitive
 from generator.surface import grid_triangles
 
 X, Y, Z = np.eye(3)
-# name: (outward normal, ivec, jvec, multi-texture origin (s0, t0))
+# name: (outward normal, ivec, jvec, cross cell origin (s0, t0), readable s and t directions)
 FACES = {
-    "front": (Z, X, Y, (0.25, 1 / 3)),
-    "back": (-Z, X, Y, (0.75, 1 / 3)),
-    "right": (X, Y, Z, (0.5, 1 / 3)),
-    "left": (-X, Y, Z, (0.0, 1 / 3)),
-    "top": (Y, Z, X, (0.25, 2 / 3)),
-    "bottom": (-Y, Z, X, (0.25, 0.0)),
+    "front": (Z, X, Y, (0.25, 1 / 3), X, Y),
+    "back": (-Z, X, Y, (0.75, 1 / 3), -X, Y),
+    "right": (X, Y, Z, (0.5, 1 / 3), -Z, Y),
+    "left": (-X, Y, Z, (0.0, 1 / 3), Z, Y),
+    "top": (Y, Z, X, (0.25, 2 / 3), X, -Z),
+    "bottom": (-Y, Z, X, (0.25, 0.0), X, Z),
 }
 
 
-def _face(length, n, normal, ivec, jvec, origin, multi):
+def _face(length, n, normal, ivec, jvec, origin, s_dir, t_dir, multi, uv):
     i, j = (a.ravel() for a in np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij"))
     corner = (normal - ivec - jvec) * length / 2
     positions = corner + np.outer(i * length / n, ivec) + np.outer(j * length / n, jvec)
-    if multi:
-        texcoords = np.stack([origin[0] + i / (4 * n), origin[1] + j / (3 * n)], axis=1)
-    else:
-        texcoords = np.stack([i / n, j / n], axis=1)
+    if uv == "original":
+        st = np.stack([i / n, j / n], axis=1)
+    else:  # exact 0 and 1 at the edges, so the net's shared edges meet exactly
+        st = np.stack([np.where(s_dir @ ivec != 0, i, j), np.where(t_dir @ ivec != 0, i, j)], 1) / n
+        st = np.where([s_dir.sum() < 0, t_dir.sum() < 0], 1.0 - st, st)
+    texcoords = st * [0.25, 1 / 3] + origin if multi else st
     # Triangles face ivec x jvec; flip where that is the inward side.
     flip = np.dot(np.cross(ivec, jvec), normal) < 0
     normals = np.tile(normal, (i.size, 1))
@@ -48,8 +59,10 @@ def _face(length, n, normal, ivec, jvec, origin, multi):
     Flag("multi-textured", "map the faces onto a 4x3 cross layout instead of the whole image"),
     estimate=lambda length, divisions, multi_textured: (6 * (divisions + 1) ** 2,
                                                         12 * divisions**2),
+    original_uv=True,
 )
-def box(length: float, divisions: int, multi_textured: bool = False) -> MeshData:
+def box(length: float, divisions: int, multi_textured: bool = False,
+        uv: str = "readable") -> MeshData:
     return MeshData.concatenate(
-        [_face(length, divisions, *face, multi_textured) for face in FACES.values()]
+        [_face(length, divisions, *face, multi_textured, uv) for face in FACES.values()]
     )

@@ -7,8 +7,13 @@ texcoords.
 
 Here the outer wall is a prism: every profile segment is a flat facet with its own normal (its
 vertices are duplicated per facet so edges stay sharp).  The bore (radius MINOR) is a smooth
-cylinder whose normals point at the axis; the top and bottom annuli face +Y and -Y.  Texcoords:
-walls s = j/slices, t = y/HEIGHT; annuli a planar map of the disc of radius MAJOR + TOOTH_HEIGHT.
+cylinder whose normals point at the axis; the top and bottom annuli face +Y and -Y.
+
+Texcoords, readable from the side each face looks to: walls t = y/HEIGHT (up) and s growing to
+the right (1 - j/slices outside, j/slices on the bore, seen from the axis); the annuli follow
+the rule of flat faces (the top seen from above with -Z at the top of the picture, the bottom from
+below with +Z there), the square of side 2 (MAJOR + TOOTH_HEIGHT) mapped onto the whole image.
+The original left the gear without texcoords, so ``--uv original`` writes the same.
 """
 
 import numpy as np
@@ -17,7 +22,7 @@ from engine.core.errors import UsageError
 from engine.core.mesh import MeshData
 from generator.params import Float, Int
 from generator.registry import primitive
-from generator.surface import grid_triangles, snap_zero
+from generator.surface import flat_texcoords, grid_triangles, snap_zero
 
 
 def _check(major, minor, tooth_height, height, teeth, stacks):
@@ -51,7 +56,7 @@ def _outer_wall(xz, s, height, stacks):
                                               np.arange(2), indexing="ij"))
     ends = xz[k + c]
     positions = np.stack([ends[:, 0], y[r], ends[:, 1]], 1)
-    texcoords = np.stack([s[k + c], y[r] / height], 1)
+    texcoords = np.stack([1 - s[k + c], y[r] / height], 1)
     per_facet = 2 * (stacks + 1)
     tris = grid_triangles(stacks, 1)[None] + per_facet * np.arange(slices)[:, None, None]
     return MeshData(positions, tris.reshape(-1, 3), normals[k], texcoords)
@@ -87,7 +92,7 @@ def gear(major, minor, tooth_height, height, teeth, stacks) -> MeshData:
     for y, up in ((0.0, False), (height, True)):
         ring_xz = np.concatenate([inner_xz, xz[:slices]])  # row 0: bore edge, row 1: teeth
         pos = np.stack([ring_xz[:, 0], np.full(len(ring_xz), y), ring_xz[:, 1]], 1)
-        uv = 0.5 + ring_xz / (2 * outer_r)
+        uv = flat_texcoords(ring_xz, up, 2 * outer_r)
         # d/drow (outwards) x d/dcol (round towards +Z) points down: flip for the top.
         tris = grid_triangles(1, slices, flip=up, wrap=True)
         caps.append(MeshData(pos, tris, np.tile([0.0, 1.0 if up else -1.0, 0.0], (len(pos), 1)), uv))

@@ -6,7 +6,10 @@ original generator, which left it without normals or texcoords.
 
 A Klein bottle has no inside or outside, so it is written two-sided (see
 :func:`generator.surface.two_sided`) with analytic normals from the exact partial derivatives.
-Texcoord (j/slices, i/stacks).
+Texcoord (1 - j/slices, i/stacks) on the first layer, (j/slices, i/stacks) on the second: each
+layer reads unmirrored from the side it faces.  What a one-sided surface cannot have is a texture
+that is also continuous: along the tube the surface comes back through itself onto the other
+layer, so at u = pi the picture meets its own mirror image.  The original wrote no texcoords.
 """
 
 import numpy as np
@@ -44,5 +47,5 @@ def klein_bottle(radius, slices, stacks) -> MeshData:
     if not valid.all():  # not reached for this immersion; kept finite whatever happens
         normals[~valid] = [0.0, 1.0, 0.0]
     front = MeshData(snap_zero(radius * pos, radius), grid_triangles(stacks, slices), normals,
-                     np.stack([j / slices, i / stacks], 1))
+                     np.stack([1 - j / slices, i / stacks], 1))
     return two_sided(front)

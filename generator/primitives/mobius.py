@@ -7,7 +7,13 @@ tw = TWISTS * t / 2 (TWISTS counts half-twists: 1 is the Moebius strip):
 Fixed against the original: v ran over [-1, 2pi - 1] (2pi/stacks instead of 2/stacks), making the
 strip off-centre and too wide, and the twist angle was doubled (TWISTS = 1 gave a full twist).
 The strip has no outside, so it is written two-sided: each side its own layer with its own
-normals (analytic, from the exact partial derivatives) and winding.  Texcoord (i/slices, j/stacks).
+normals (analytic, from the exact partial derivatives) and winding.
+
+Texcoords: (i/slices, j/stacks) on the first layer, (1 - i/slices, j/stacks) on the second, so
+each layer reads unmirrored from the side it faces, s along the band and t across it.  With an
+odd number of half-twists the band has one side, so a texture cannot also be continuous: after
+one trip round, the first layer runs on into the second and at the seam (t = 0) the picture
+meets its own mirror image.  The original wrote no texcoords.
 """
 
 import numpy as np
