@@ -238,12 +238,17 @@ def cmd_bench(args) -> int:
                   f"{', '.join(ignored)}", file=sys.stderr)
             return 2
 
-        done = write_report(args.report, args.quick,
+        if args.teapot is not None and not args.teapot.is_file():
+            print(f"engine bench: no teapot file at {printable(str(args.teapot))}",
+                  file=sys.stderr)
+            return 2
+        done = write_report(args.report, args.quick, teapot=args.teapot,
                             progress=lambda line: print(line, file=sys.stderr, flush=True))
         print("\n".join(done["files"]))
         return 0
-    if args.scene is None or args.quick:
-        print("engine bench: " + ("--quick goes with --report DIR" if args.quick else
+    if args.scene is None or args.quick or args.teapot is not None:
+        alone = "--quick" if args.quick else "--teapot" if args.teapot is not None else None
+        print("engine bench: " + (f"{alone} goes with --report DIR" if alone else
                                   "give a SCENE.xml to time, or --report DIR"), file=sys.stderr)
         return 2
     from engine.bench import bench, report
@@ -367,6 +372,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "error of primitives, renderers and path previews) and its plots")
     bench.add_argument("--quick", action="store_true",
                        help="with --report: small ladders only (about 20 s)")
+    bench.add_argument("--teapot", type=Path, default=None, metavar="PATH",
+                       help="with --report: the Bezier patch file measured (default: the "
+                            "bundled Newell teapot)")
     bench.set_defaults(run=cmd_bench,
                        timing_defaults={dest: bench.get_default(dest) for dest in timing})
     backends = commands.add_parser("backends", help="list the render backends and whether "

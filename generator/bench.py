@@ -27,10 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.accuracy import measure
+from generator.data import TEAPOT  # Newell's teapot as shipped with the generator
 from generator.registry import default_registry
 
-#: The teapot in the reference material beside the repository (absent on a user's clone).
-TEAPOT = Path(__file__).resolve().parents[1].parent / "shared/seed-tests/models/teapot.patch"
 REPO = Path(__file__).resolve().parents[1]
 
 LEVELS = (8, 16, 32, 64, 128, 256, 500)

@@ -26,5 +26,9 @@ def gl() -> str:
 
 
 @pytest.fixture
-def teapot(shared) -> Path:
-    return shared / "seed-tests" / "models" / "teapot.patch"
+def teapot() -> Path:
+    """Newell's teapot as the generator ships it (tests/test_teapot_data.py checks it against
+    the reference material's copy)."""
+    from generator.data import TEAPOT
+
+    return TEAPOT

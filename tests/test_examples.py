@@ -314,8 +314,8 @@ def test_textures_show_their_layouts(built):
     die = world_of(scene, "die")
     # a point of each visible face away from its pips ((0.25, 0.75) of the face's cell) shows
     # that face's colour in the cross: front red (1), right green (2), top cyan (3)
-    for local, channel in [((-0.35, 0.35, 0.7), [0]), ((0.7, -0.35, 0.35), [1]),
-                           ((0.35, 0.7, -0.35), [1, 2])]:
+    for local, channel in [((-0.35, 0.35, 0.7), [0]), ((0.7, 0.35, 0.35), [1]),
+                           ((-0.35, 0.7, -0.35), [1, 2])]:
         x, y = project(scene, to_world(die, local))
         assert scene.pick(x, y, ids).name == "die"
         colour = image[y, x]

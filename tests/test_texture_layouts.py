@@ -53,16 +53,6 @@ def _docs_star():
     return namespace["star"]
 
 
-@pytest.fixture(scope="module")
-def teapot_file(tmp_path_factory):
-    from tests.conftest import SHARED
-
-    path = SHARED / "seed-tests" / "models" / "teapot.patch"
-    if not path.is_file():
-        pytest.skip("no teapot.patch")
-    return path
-
-
 def test_every_registered_primitive_is_listed():
     assert {p.name for p in REGISTRY} <= set(_names())
 
@@ -78,10 +68,10 @@ def _meshes(name, teapot):
 
 
 @pytest.mark.parametrize("name", _names())
-def test_no_triangle_reads_mirrored_from_outside(name, teapot_file):
+def test_no_triangle_reads_mirrored_from_outside(name, teapot):
     """Counted over every triangle of non-zero area in space and in texture space (the
     two-sided surfaces' second layers included: each layer is seen from its own side)."""
-    for kwargs, mesh in _meshes(name, teapot_file):
+    for kwargs, mesh in _meshes(name, teapot):
         mirrored, counted = mirrored_count(mesh)
         assert counted > 0.9 * mesh.triangle_count or name == "patch", (name, kwargs, counted)
         assert mirrored == 0, f"{name} {kwargs}: {mirrored} of {counted} triangles mirrored"
@@ -94,10 +84,10 @@ def test_the_documented_plugin_example_reads_right():
 
 
 @pytest.mark.parametrize("name", ["plane", "box", "cone", "cylinder", "torus", "patch"])
-def test_the_original_layouts_stay_reachable_and_differ(name, teapot_file):
+def test_the_original_layouts_stay_reachable_and_differ(name, teapot):
     """``uv="original"`` (``--uv original``) gives the original generator's layout: the same
     positions, other texcoords (mirrored or turned somewhere)."""
-    kwargs = _tessellations(name, teapot_file)[-1]
+    kwargs = _tessellations(name, teapot)[-1]
     ours, theirs = REGISTRY.get(name)(**kwargs), REGISTRY.get(name)(uv="original", **kwargs)
     assert np.array_equal(ours.positions, theirs.positions)
     assert np.array_equal(ours.indices, theirs.indices)
@@ -105,8 +95,8 @@ def test_the_original_layouts_stay_reachable_and_differ(name, teapot_file):
 
 
 @pytest.mark.parametrize("name", ["box", "cone", "cylinder", "gear", "sphere"])
-def test_up_in_the_texture_is_plus_y_on_side_faces(name, teapot_file):
-    for kwargs, mesh in _meshes(name, teapot_file):
+def test_up_in_the_texture_is_plus_y_on_side_faces(name, teapot):
+    for kwargs, mesh in _meshes(name, teapot):
         normal = face_directions(mesh)
         _, up = texture_axes(mesh)
         side = (np.abs(normal[:, 1]) < 0.5) & np.any(up != 0, axis=1)
@@ -115,10 +105,10 @@ def test_up_in_the_texture_is_plus_y_on_side_faces(name, teapot_file):
 
 
 @pytest.mark.parametrize("name", ["plane", "box", "cone", "cylinder", "gear"])
-def test_flat_faces_follow_the_cube_map_rule(name, teapot_file):
+def test_flat_faces_follow_the_cube_map_rule(name, teapot):
     """Looking up: s along +X, t along -Z (seen from above, the front at the bottom); looking
     down: s along +X, t along +Z (seen from below, the front at the top)."""
-    for kwargs, mesh in _meshes(name, teapot_file):
+    for kwargs, mesh in _meshes(name, teapot):
         normal = face_directions(mesh)
         right, up = texture_axes(mesh)
         for facing, t_dir in ((1, -Z), (-1, Z)):

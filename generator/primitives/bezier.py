@@ -35,6 +35,7 @@ import numpy as np
 from engine.core.errors import FormatError, SourcePos
 from engine.core.mesh import MeshData
 from engine.io.patch_file import read_patch
+from generator.data import BUNDLED_PATCHES, find_patch
 from generator.params import Int, Path
 from generator.registry import primitive
 from generator.surface import grid_triangles
@@ -67,6 +68,7 @@ def _derivative(control: np.ndarray, bu: np.ndarray, bv: np.ndarray) -> np.ndarr
 def _estimate(patch_file: str, tessellation: int):
     """Vertex and triangle counts from the patch count (the file's first line that is not
     blank or a comment, looked for in its first 64 KiB only: no parsing)."""
+    patch_file = find_patch(patch_file)
     try:
         if not os.path.isfile(patch_file):
             return 0, 0  # the real read says what is wrong
@@ -121,12 +123,17 @@ def _limit_normals(control, u, v, size):
 
 @primitive(
     "patch", "bicubic Bezier patches from a .patch file (e.g. the Utah teapot)",
-    Path("patch-file", "the .patch file: patch count, 16 indices per patch, points"),
+    Path("patch-file", "the .patch file (patch count, 16 indices per patch, points), or "
+                       "'teapot' for the bundled Newell teapot"),
     Int("tessellation", "divisions along u and v of every patch"),
     estimate=_estimate,
     original_uv=True,
 )
 def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> MeshData:
+    patch_file = find_patch(patch_file)
+    if not os.path.lexists(patch_file):
+        raise FormatError("cannot read patch file: no such file (bundled patch sets, found by "
+                          f"name: {', '.join(sorted(BUNDLED_PATCHES))})", SourcePos(patch_file))
     patches = read_patch(patch_file)
     if patches.count == 0:
         raise FormatError("the file defines no patches", SourcePos(patch_file, 1))
