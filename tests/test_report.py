@@ -141,13 +141,13 @@ def test_cli_report_option(tmp_path, monkeypatch, capsys):
 
     calls = []
 
-    def fake(out_dir, quick=False, progress=None):
-        calls.append((out_dir, quick))
+    def fake(out_dir, quick=False, progress=None, teapot=None):
+        calls.append((out_dir, quick, teapot))
         return {"files": [str(out_dir / "report.md")]}
 
     monkeypatch.setattr(engine.report, "write_report", fake)
     assert engine_main(["bench", "--report", str(tmp_path), "--quick"]) == 0
-    assert calls == [(tmp_path, True)]
+    assert calls == [(tmp_path, True, None)]
     assert str(tmp_path / "report.md") in capsys.readouterr().out
     assert engine_main(["bench"]) == 2
     assert "give a SCENE.xml to time, or --report DIR" in capsys.readouterr().err
@@ -157,7 +157,15 @@ def test_cli_report_option(tmp_path, monkeypatch, capsys):
                         "--no-lod"]) == 2
     err = capsys.readouterr().err
     assert "drop --no-lod, --shading" in err and err.count("\n") == 1
-    assert calls == [(tmp_path, True)]  # nothing was run
+    assert engine_main(["bench", "--report", str(tmp_path), "--teapot", "nowhere.patch"]) == 2
+    assert capsys.readouterr().err == "engine bench: no teapot file at nowhere.patch\n"
+    assert engine_main(["bench", "--teapot", "nowhere.patch"]) == 2
+    assert "--teapot goes with --report DIR" in capsys.readouterr().err
+    assert calls == [(tmp_path, True, None)]  # nothing was run
+    from generator.data import TEAPOT
+
+    assert engine_main(["bench", "--report", str(tmp_path), "--teapot", str(TEAPOT)]) == 0
+    assert calls[-1] == (tmp_path, False, TEAPOT)
 
 
 # ---------------------------------------------------------------- kernels against naive references
