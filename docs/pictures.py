@@ -2,16 +2,17 @@
 
 Everything the pictures need is built in a temporary folder, with the project's own commands:
 
-- ``docs/img/solar_system.png`` (the picture at the top of README.md): ``generator solarSystem
-  1 6 5 1 DIR`` (rocky bodies 6 times and gas giants 5 times their default size, so the planets
-  show at this distance), its ``scene.xml`` re-written with another camera through
-  ``engine.io.read_scene`` / ``write_scene``, rendered with ``engine render`` at ``--time 630``
-  (Jupiter and Saturn about 12 degrees apart, on the far side of the Sun).
+- ``docs/img/solar_system.png`` (the picture at the top of README.md): the Quickstart's
+  ``generator solarSystem 1 6 5 1 DIR`` (rocky bodies 6 times and gas giants 5 times their
+  default size, so the planets show at this distance) rendered as it opens -- its own camera,
+  start time (630 s: Jupiter and Saturn about 12 degrees apart, on the far side of the Sun) and
+  hidden axes, all in its ``scene.xml`` (``generator/solar/view.py``) -- so the Quickstart's
+  demo.png is this picture at the scene's window size.
 - ``docs/img/example_*.png`` (the "what it can do" row): scenes of ``examples/``, their models
   and textures built by ``python examples/build.py DIR``.
 
-Each picture is rendered at twice its size with ``engine render --no-axes`` and scaled down with
-Pillow's Lanczos filter (antialiasing).  ``--backend auto`` (the default) is ``engine render``'s:
+Each picture is rendered at twice its size with ``engine render`` (the examples with
+``--no-axes``) and scaled down with Pillow's Lanczos filter (antialiasing).  ``--backend auto`` (the default) is ``engine render``'s:
 gl where an OpenGL 3.3 context can be made, else soft (slower, same picture).
 
 Options: ``--out DIR`` (default ``docs/img`` next to this script), ``--backend NAME``,
@@ -21,24 +22,18 @@ Options: ``--out DIR`` (default ``docs/img`` next to this script), ``--backend N
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: The hero shot: the solar system seen from behind and above the Sun, looking out along
-#: longitude 22 degrees (towards Jupiter and Saturn at t = 630 s), a long lens (fov 31).
+#: The hero shot: the Quickstart's solar system as it opens (16:9, as its window).
 SOLAR_ARGS = ("1", "6", "5", "1")
-HERO_TIME = 630.0
-HERO_CAMERA = {"position": (-1529.9, 700.0, -618.1), "look_at": (1205.3, -260.0, 487.0),
-               "fov_deg": 31.0, "near": 1.0, "far": 10000.0}
 HERO_SIZE = (960, 540)
 
 #: (scene in examples/, output name, scene time): the row under the hero picture.
@@ -71,15 +66,15 @@ def run(*words: str) -> None:
     subprocess.run(words, check=True)
 
 
-def render(scene: Path, out: Path, size: tuple[int, int], t: float, backend: str,
+def render(scene: Path, out: Path, size: tuple[int, int], t: float | None, backend: str,
            work: Path) -> None:
     """``engine render`` at SUPERSAMPLE times ``size``, scaled down into ``out`` (an optimised
-    PNG)."""
+    PNG); ``t`` None: the scene's own time and axes switch."""
     w, h = size
     big = work / f"big_{out.name}"
+    view = [] if t is None else ["--time", repr(t), "--no-axes"]
     run(tool("engine"), "render", str(scene), "-o", str(big), "--size",
-        f"{w * SUPERSAMPLE}x{h * SUPERSAMPLE}", "--time", repr(t), "--no-axes",
-        "--backend", backend)
+        f"{w * SUPERSAMPLE}x{h * SUPERSAMPLE}", *view, "--backend", backend)
     with Image.open(big) as image:
         small = image.convert("RGB").resize(size, Image.LANCZOS)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -91,17 +86,9 @@ def render(scene: Path, out: Path, size: tuple[int, int], t: float, backend: str
 
 
 def hero(out_dir: Path, backend: str, work: Path) -> None:
-    from engine.io import read_scene, write_scene
-
     folder = work / "solar"
     run(tool("generator"), "solarSystem", *SOLAR_ARGS, str(folder))
-    desc = read_scene(folder / "scene.xml")
-    camera = {k: (np.array(v, dtype=np.float64) if isinstance(v, tuple) else v)
-              for k, v in HERO_CAMERA.items()}
-    desc.camera = dataclasses.replace(desc.camera, **camera)
-    shot = folder / "hero.xml"
-    write_scene(desc, shot, comment="docs/pictures.py: the README's picture")
-    render(shot, out_dir / "solar_system.png", HERO_SIZE, HERO_TIME, backend, work)
+    render(folder / "scene.xml", out_dir / "solar_system.png", HERO_SIZE, None, backend, work)
 
 
 def examples(out_dir: Path, backend: str, work: Path) -> None:

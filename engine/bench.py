@@ -38,7 +38,9 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
     scene = load_scene(scene_path, assets=assets)
     width, height = size or scene.window
     scene.aspect = width / height
-    options = RenderOptions(lod=lod, shading=shading, texture_filter=texture_filter)
+    options = RenderOptions(lod=lod, shading=shading, texture_filter=texture_filter,
+                            axes=scene.desc.axes)
+    start_time = scene.desc.start_time  # the clock runs from the scene's own start
     target = None
     rows = []
     first = None
@@ -46,7 +48,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         t0 = time.perf_counter()
         if orbit_deg and i:
             _orbit(scene.camera, orbit_deg)
-        scene.update(i / 60)
+        scene.update(start_time + i / 60)
         t1 = time.perf_counter()
         frame = build_frame(scene, width, height, options)
         t2 = time.perf_counter()

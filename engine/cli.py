@@ -65,7 +65,7 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
     lights = scene.lights()
     timed = [s for steps in arrays.steps for s in steps]
     count = lambda kind: sum(isinstance(s, kind) for s in timed)  # noqa: E731
-    aligned = sum(isinstance(s, CurveTranslate) and s.align for s in timed)
+    aligned = sum(isinstance(s, CurveTranslate) and (s.align or s.outward) for s in timed)
     triangles = sum(scene.meshes.meshes[h].triangle_count for h in arrays.model_mesh.tolist())
     distinct = sum(scene.meshes.meshes[h].triangle_count for h in scene.meshes.base_handles())
     center, radius = scene.bounds()
@@ -149,14 +149,16 @@ def cmd_render(args) -> int:
     from engine.core.frame import RenderOptions
     from engine.render.offscreen import render_frame, save_image
 
-    options = RenderOptions(polygon=args.polygon, axes=not args.no_axes, curves=not args.no_curves,
-                            bounds=args.bounds, normals=args.normals,
-                            cull_back=not args.no_cull, lod=not args.no_lod,
-                            shading=args.shading, texture_filter=args.texture_filter)
     from engine.backends import choose
 
     drawing, why = choose(args.backend)  # once: the budget, the message and the summary
     scene, _, _ = _load(args, drawing.name)
+    options = RenderOptions(polygon=args.polygon, axes=scene.desc.axes and not args.no_axes,
+                            curves=not args.no_curves, bounds=args.bounds, normals=args.normals,
+                            cull_back=not args.no_cull, lod=not args.no_lod,
+                            shading=args.shading, texture_filter=args.texture_filter)
+    if args.time is None:
+        args.time = scene.desc.start_time
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
         _check_animation_output(args.output)
@@ -206,9 +208,10 @@ def cmd_run(args) -> int:
         from engine.window import run
 
         done = run(scene, args.backend, quit_after=args.quit_after,
-                   options=RenderOptions(shading=args.shading,
+                   options=RenderOptions(shading=args.shading, axes=scene.desc.axes,
                                          texture_filter=args.texture_filter),
-                   t=args.time, paused=args.pause, size=args.size, print_fps=args.print_fps,
+                   t=scene.desc.start_time if args.time is None else args.time,
+                   paused=args.pause, size=args.size, print_fps=args.print_fps,
                    panel=not args.no_panel, vsync=args.vsync)
     except WindowGLError as exc:
         print(f"engine: {exc} (try --backend soft)", file=sys.stderr)
@@ -314,15 +317,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help="soft, gl or auto (default: gl if it can run here, else soft)")
     render.add_argument("--size", type=_size, default=None, metavar="WxH",
                         help="image size (default: the scene's window)")
-    render.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",
-                        help="scene time (default 0)")
+    render.add_argument("--time", type=_seconds, default=None, metavar="SECONDS",
+                        help="scene time (default: the scene's <window time>, else 0)")
     render.add_argument("--frames", type=_count, default=1, metavar="N",
                         help="render N frames (an animation: .gif, .webp or frames_%%04d.png)")
     render.add_argument("--fps", type=_positive, default=25.0, metavar="F",
                         help="frames per second of an animation (default 25)")
     render.add_argument("--polygon", choices=("auto", "fill", "line"), default="auto",
                         help="auto: wireframe without lights, filled and lit with lights")
-    render.add_argument("--no-axes", action="store_true", help="hide the X/Y/Z axes")
+    render.add_argument("--no-axes", action="store_true",
+                        help="hide the X/Y/Z axes (a scene's <window axis=\"false\"> does too)")
     render.add_argument("--no-curves", action="store_true", help="hide the Catmull-Rom paths")
     render.add_argument("--no-cull", action="store_true", help="draw back faces too")
     render.add_argument("--bounds", action="store_true", help="show bounding spheres")
@@ -341,8 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", default="auto", help="gl, soft or auto (default auto)")
     run.add_argument("--quit-after", type=_positive, default=None, metavar="SECONDS",
                      help="close the window after this long (demos, smoke tests)")
-    run.add_argument("--time", type=_seconds, default=0.0, metavar="SECONDS",
-                     help="start the scene's clock here (default 0)")
+    run.add_argument("--time", type=_seconds, default=None, metavar="SECONDS",
+                     help="start the scene's clock here (default: the scene's <window time>, "
+                          "else 0)")
     run.add_argument("--pause", action="store_true", help="start with the clock paused (P)")
     run.add_argument("--size", type=_size, default=None, metavar="WxH",
                      help="the window's size (default: the scene's <window>)")

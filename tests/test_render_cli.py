@@ -43,6 +43,26 @@ def test_render_writes_the_window_size_or_the_asked_size(scene_file, tmp_path, c
     assert code == 0 and Image.open(tmp_path / "b.png").size == (64, 48)
 
 
+def test_a_scene_opens_at_its_own_time_and_can_hide_its_axes(scene_file, tmp_path, capsys):
+    """<window time="1" axis="false">: engine render draws t = 1 without --time (the ball a
+    quarter of its loop on, at the top), --time still wins; the axes' red and green are gone."""
+    own = scene_file.read_text().replace("height='30'/>", "height='30' time='1' axis='false'/>")
+    scene_file.with_name("own.xml").write_text(own)
+    images = {}
+    for name, path, extra in (("t0", scene_file, ["--time", "0"]),
+                              ("own", scene_file.with_name("own.xml"), []),
+                              ("own t1", scene_file, ["--time", "1", "--no-axes"])):
+        code, out, _ = run(capsys, "render", path, "-o", tmp_path / f"{name}.png", *extra)
+        assert code == 0, out
+        images[name] = np.asarray(Image.open(tmp_path / f"{name}.png").convert("RGB")).astype(int)
+    assert "at t = 1 s" in run(capsys, "render", scene_file.with_name("own.xml"), "-o",
+                               tmp_path / "x.png")[1]
+    assert np.array_equal(images["own"], images["own t1"])
+    assert not np.array_equal(images["own"], images["t0"])
+    reds = lambda im: ((im[..., 0] > 150) & (im[..., 1] < 60) & (im[..., 2] < 60)).sum()  # noqa: E731
+    assert reds(images["t0"]) > 10 and reds(images["own"]) == 0
+
+
 def test_animation_frames(scene_file, tmp_path, capsys):
     code, _, err = run(capsys, "render", scene_file, "-o", tmp_path / "a.gif", "--frames", "4",
                        "--fps", "2")

@@ -339,6 +339,64 @@ def test_window_errors(attrs, where, fragment):
     assert msg.startswith(f"e.xml:{where}: ") and fragment in msg
 
 
+def test_window_axis_switch_and_start_time_read_and_write_back():
+    """<window axis="false" time="T">, as other engines' scenes write the first: the axes
+    hidden, the clock starting at T s; the original's defaults otherwise (axes, t = 0)."""
+    from engine.io.scene_write import scene_text
+
+    plain = scene("")
+    assert plain.axes is True and plain.start_time == 0.0
+    desc = scene("", head='<world><window width="64" height="32" axis="False" time="-2.5"/>')
+    assert desc.window == (64, 32) and desc.axes is False and desc.start_time == -2.5
+    text = scene_text(desc)
+    assert '<window width="64" height="32" axis="false" time="-2.5"/>' in text
+    again = parse_scene(text, "again.xml")
+    assert (again.axes, again.start_time) == (False, -2.5)
+    assert '<window width="640" height="480"/>' in scene_text(plain)
+    for attrs, fragment in (("axis='maybe'", '"axis" must be true or false'),
+                            ("time='soon'", '"time" must be a number'),
+                            ("time='inf'", '"time" must be a finite number')):
+        msg = error(f"<world>\n<window width='5' height='5' {attrs}/></world>")
+        assert msg.startswith("e.xml:2:") and fragment in msg, msg
+
+
+def test_align_outward_reads_writes_and_turns_x_away_from_the_origin(tmp_path):
+    from engine.ecs.scene import load_scene
+    from engine.io import write_3d
+    from engine.io.scene_write import scene_text
+    from generator.registry import default_registry
+
+    (step,) = steps(f'<translate time="4" align="Outward">{FOUR}</translate>')
+    assert isinstance(step, CurveTranslate) and step.outward and not step.align
+    text = scene_text(scene(f'<group><transform><translate time="4" align="outward">{FOUR}'
+                            "</translate></transform></group>"))
+    assert 'align="outward"' in text
+    (again,) = parse_scene(text, "again.xml").groups[0].steps
+    assert again.outward
+    msg = error(f'<world>\n<group><transform><translate time="4" align="sideways">{FOUR}'
+                "</translate></transform></group></world>")
+    assert "must be true, false (or 1, 0) or outward, got 'sideways'" in msg
+    # Where the loop is, the model's +X points from the origin to it, in a rotation (unit,
+    # right-handed); a tangent-aligned twin on the same loop heads round it, not out.
+    write_3d(tmp_path / "b.3d", default_registry().get("box")(length=0.1, divisions=1))
+    lifted = FOUR.replace('"/>', '" z="0.5"/>')
+    (tmp_path / "s.xml").write_text(
+        f'{HEAD}<group><transform><translate time="4" align="outward">{lifted}</translate>'
+        '</transform><models><model file="b.3d" name="out"/></models></group>'
+        f'<group><transform><translate time="4" align="true">{lifted}</translate></transform>'
+        '<models><model file="b.3d" name="round"/></models></group></world>')
+    world = load_scene(tmp_path / "s.xml")
+    rows = {world.name_of[int(e)]: i for i, e in enumerate(world.arrays.model_entity)}
+    for t in np.linspace(0.0, 4.0, 9):
+        world.update(float(t))
+        outward, tangent = world.model_world(np.array([rows["out"], rows["round"]]))
+        rotation, where = outward[:3, :3], outward[:3, 3]
+        assert np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-9)
+        assert np.linalg.det(rotation) == pytest.approx(1.0)
+        assert np.allclose(rotation[:, 0], where / np.linalg.norm(where), atol=1e-9)
+        assert abs(tangent[:3, 0] @ rotation[:, 0]) < 0.5
+
+
 @pytest.mark.parametrize("text, where, fragment", [
     ('<world>\n<camera><lookAt/></camera></world>', "2:1",
      "<camera> is missing required element <position>"),

@@ -109,7 +109,7 @@ def test_real_relative_periods_and_an_emissive_sun(small):
     assert [(light.kind, tuple(light.position)) for light in desc.lights] == [
         ("point", (0.0, 0.0, 0.0))]
     comet = _planet_orbit(desc, "Comet")
-    assert comet.align and len(comet.points) >= 64
+    assert comet.outward and len(comet.points) >= 64  # the tail away from the Sun
 
 
 def test_belts_are_sector_groups_under_turning_bands(small):

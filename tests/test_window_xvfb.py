@@ -46,7 +46,8 @@ def textured_scene(tmp_path_factory) -> Path:
     return folder / "textures.xml"
 
 
-def reference(scene: Path, backend: str, size, polygon: str = "auto") -> np.ndarray:
+def reference(scene: Path, backend: str, size, polygon: str = "auto",
+              axes: bool = True) -> np.ndarray:
     """What ``engine render SCENE --time T --size WxH`` draws, with the same backend."""
     from engine.core.frame import RenderOptions
     from engine.ecs import load_scene
@@ -54,7 +55,7 @@ def reference(scene: Path, backend: str, size, polygon: str = "auto") -> np.ndar
 
     loaded = load_scene(scene)
     try:
-        return render(loaded, T, size, RenderOptions(polygon=polygon), backend)
+        return render(loaded, T, size, RenderOptions(polygon=polygon, axes=axes), backend)
     finally:
         loaded.close()
 
@@ -138,6 +139,34 @@ def test_real_window_shows_the_scene(xserver, textured_scene, backend, panel, tm
     assert "Traceback" not in err
     assert f"engine: using the {drawn_by} backend" in err  # which backend runs, and why
     assert not (tmp_path / "imgui.ini").exists()
+
+
+def test_the_window_opens_at_the_scenes_time_without_its_axes(xserver, textured_scene,
+                                                               tmp_path):
+    """<window time="T" axis="false">: ``engine run`` without --time shows t = T, no axes."""
+    text = textured_scene.read_text()
+    own = textured_scene.with_name("own_view.xml")
+    own.write_text(text.replace('<window width="640" height="480" />',
+                                f'<window width="640" height="480" time="{T:g}" axis="false"/>'))
+    assert own.read_text() != text
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "run", str(own), "--backend",
+                             "gl", "--pause", "--size", f"{SIZE[0]}x{SIZE[1]}", "--no-panel",
+                             "--quit-after", "120"], env=xserver.env, cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        window = xserver.find_window("own_view.xml")
+        shot = wait_for_frame(xserver, window, SIZE)
+        assert_shows(shot, reference(own, "gl", SIZE, axes=False))
+        with_axes = reference(own, "gl", SIZE, axes=True)
+        right = slice(SIZE[0] // 2, None)
+        assert np.abs(shot[:, right].astype(int) - with_axes[:, right]).max() > 100
+        xserver.run("xdotool", "key", "--window", window, "Escape")
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
 
 
 _POISONED = """

@@ -7,7 +7,9 @@ steps are constant; timed steps are functions of the time t in seconds:
 * :class:`TimedRotate` -- ``angle(t) = dir * 2 pi * (t mod period) / period``, counter-clockwise
   about the axis by the right-hand rule, ``dir = -1`` when ``clockwise``;
 * :class:`CurveTranslate` -- a closed Catmull-Rom loop through ``points`` taking ``period`` seconds
-  (every segment ``period / N``), optionally aligning the model's +X with the tangent;
+  (every segment ``period / N``), optionally aligning the model's +X with the tangent
+  (``align``) or pointing it away from the origin of the group's parent frame (``outward``: a
+  comet's tail away from the Sun at the origin);
 * :class:`TimedScale` -- a closed Catmull-Rom loop of scale factors through ``points``.
 
 Angles are degrees here (as in the XML) and radians inside the kernels.  Vectors are float64.
@@ -65,7 +67,8 @@ class TimedRotate:
 class CurveTranslate:
     period: float
     points: np.ndarray          # (N, 3), N >= 4
-    align: bool = False
+    align: bool = False         # +X along the tangent
+    outward: bool = False       # +X away from the origin (align="outward"); excludes align
 
     def __post_init__(self):
         pts = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)

@@ -45,7 +45,7 @@ class _Tables:
         if isinstance(step, CurveTranslate):
             self.curve_pts.append(step.points)
             self.curve_period.append(step.period)
-            self.curve_align.append(step.align)
+            self.curve_align.append("outward" if step.outward else step.align)
             return len(self.curve_pts) - 1
         self.scale_pts.append(step.points)
         self.scale_period.append(step.period)
@@ -56,8 +56,11 @@ class _Tables:
         self.rot_axis = np.array(self.rot_axis, dtype=np.float64).reshape(-1, 3)
         self.rot_sign = np.array(self.rot_sign, dtype=np.float64)
         self.curves = CurveSet(self.curve_pts, self.curve_period)
-        self.aligned = np.flatnonzero(np.array(self.curve_align, dtype=bool))
-        self.is_aligned = np.array(self.curve_align, dtype=bool)
+        self.is_aligned = np.array([bool(a) for a in self.curve_align], dtype=bool)
+        self.aligned = np.flatnonzero(self.is_aligned)
+        #: among the aligned loops, those whose +X points away from the origin, not along
+        self.outward = np.array([a == "outward" for a in self.curve_align], dtype=bool)[
+            self.aligned]
         if self.aligned.size:
             self.curves.prepare_frames(self.aligned)
         self.scales = CurveSet(self.scale_pts, self.scale_period)
@@ -71,11 +74,15 @@ class _Frame:
         self.pos = self.deriv = self.rot = None
         if len(tables.curves):
             self.pos, self.deriv = tables.curves.evaluate(t)
+            heading = self.deriv
+            if tables.outward.any():  # +X from the origin to the point (up as for the tangent)
+                heading = self.deriv[tables.aligned]
+                heading[tables.outward] = self.pos[tables.aligned[tables.outward]]
             if tables.aligned.size == len(tables.curves):
-                self.rot = tables.curves.aligned_rotations(t, self.deriv)
+                self.rot = tables.curves.aligned_rotations(t, heading)
             elif tables.aligned.size:
                 self.rot = np.zeros((len(tables.curves), 3, 3))
-                self.rot[tables.aligned] = tables.curves.aligned_rotations(t, self.deriv)
+                self.rot[tables.aligned] = tables.curves.aligned_rotations(t, heading)
         self.scale = tables.scales.evaluate(t)[0] if len(tables.scales) else None
 
     def matrices(self, kind, src: np.ndarray, tables: _Tables) -> np.ndarray:

@@ -144,11 +144,16 @@ class GroupBuilder:
         return self.step(TimedRotate(_period(period, "rotate"), _nonzero((x, y, z), "rotate axis"),
                                      bool(clockwise)))
 
-    def curve_translate(self, period: float, points, align: bool = False) -> GroupBuilder:
+    def curve_translate(self, period: float, points, align: bool | str = False) -> GroupBuilder:
         """Move along the closed Catmull-Rom loop through ``points`` (N >= 4, (N, 3)) once every
-        ``period`` seconds; ``align`` turns the model's +X along the path."""
+        ``period`` seconds; ``align`` True turns the model's +X along the path, "outward" away
+        from the origin (the parent frame's)."""
+        outward = align == "outward"
+        if isinstance(align, str) and not outward:
+            raise UsageError(f"align must be True, False or 'outward', got {align!r}")
         return self.step(CurveTranslate(_period(period, "translate"),
-                                        _curve(points, "translate"), bool(align)))
+                                        _curve(points, "translate"), bool(align) and not outward,
+                                        outward))
 
     def timed_scale(self, period: float, points) -> GroupBuilder:
         """Scale factors along the closed Catmull-Rom loop through ``points`` (N >= 4)."""
@@ -192,7 +197,13 @@ class SceneBuilder:
         self._base = self.desc.path.parent
         self.window(*window)
 
-    def window(self, width: int, height: int) -> SceneBuilder:
+    def window(self, width: int, height: int, axes: bool = True,
+               time: float = 0.0) -> SceneBuilder:
+        """The window's size; ``axes`` False hides the X/Y/Z axes (``axis="false"``); the
+        scene opens at ``time`` seconds (``time="..."``)."""
+        start = _float(time, "window time")
+        if not math.isfinite(start):
+            raise UsageError(f"window time must be finite, got {time!r}")
         sides = []
         for side, value in (("width", width), ("height", height)):
             number = _float(value, f"window {side}")
@@ -201,6 +212,7 @@ class SceneBuilder:
                                  f"{MAX_WINDOW_SIDE}), got {value!r}")
             sides.append(int(number))
         self.desc.window = (sides[0], sides[1])
+        self.desc.axes, self.desc.start_time = bool(axes), start
         return self
 
     def camera(self, position, look_at, up=(0.0, 1.0, 0.0), fov: float = DEFAULT_FOV,

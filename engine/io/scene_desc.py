@@ -95,6 +95,8 @@ class SceneDesc:
 
     path: Path
     window: tuple[int, int] = DEFAULT_WINDOW
+    axes: bool = True                     # <window axis="false">: the X/Y/Z axes hidden
+    start_time: float = 0.0               # <window time="T">: the scene opens at t = T s
     camera: CameraDesc | None = None      # None: frame the scene (decided when building)
     lights: list[LightDesc] = field(default_factory=list)
     groups: list[GroupDesc] = field(default_factory=list)

@@ -25,7 +25,7 @@ RGB = ("r", "g", "b")
 ATTRS = {
     "world": frozenset(), "lights": frozenset(), "models": frozenset(), "xmls": frozenset(),
     "transform": frozenset(), "color": frozenset(),
-    "window": frozenset({"width", "height"}),
+    "window": frozenset({"width", "height", "axis", "time"}),
     "camera": frozenset({"type"}),
     "position": frozenset(XYZ), "lookat": frozenset(XYZ), "up": frozenset(XYZ),
     "point": frozenset(XYZ),

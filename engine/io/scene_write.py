@@ -136,7 +136,10 @@ class _Writer:
         width, height = (int(v) for v in desc.window)
         if not (width > 0 and height > 0):
             raise UsageError(f"window must be positive, got {width}x{height}")
-        self.emit(1, f'<window width="{width}" height="{height}"/>')
+        extra = "" if desc.axes else ' axis="false"'
+        if desc.start_time:
+            extra += f' time="{number_text(desc.start_time, "window time")}"'
+        self.emit(1, f'<window width="{width}" height="{height}"{extra}/>')
         if desc.camera is not None:
             self.camera(desc.camera)
         if desc.lights:
@@ -218,7 +221,8 @@ class _Writer:
                                  f"curve), got {len(step.points)}")
             align = ""
             if isinstance(step, CurveTranslate):
-                align = f' align="{"true" if step.align else "false"}"'
+                word = "outward" if step.outward else "true" if step.align else "false"
+                align = f' align="{word}"'
             self.emit(depth, f'<{tag} time="{self.period(step)}"{align}>')
             for point in step.points:
                 self.emit(depth + 1, f"<point {_vec_attrs(point, xyz, f'{tag} point')}/>")

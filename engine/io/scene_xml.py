@@ -48,7 +48,7 @@ from engine.io.scene_schema import (
     ATTRS, CHILDREN, INF, MAX_GROUP_DEPTH, MAX_INCLUDES, RGB, XYZ, attr_text,
 )
 from engine.io.scene_xml_view import ViewReader
-from engine.io.xml_fields import XmlDoc, plain_points
+from engine.io.xml_fields import BOOLEAN_WORDS, XmlDoc, plain_points, quote
 from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
 
 
@@ -106,9 +106,10 @@ class _Reader(ViewReader):
         doc = XmlDoc(name, data, parse_xml(data, name))
         root = self._root(doc)
         self._stack.append((real, self._display(name)))
-        window, camera, groups = self.world(doc, root, depth=0, main=True)
+        (window, axes, start), camera, groups = self.world(doc, root, depth=0, main=True)
         self._stack.pop()
-        return SceneDesc(path=Path(name), window=window, camera=camera,
+        return SceneDesc(path=Path(name), window=window, axes=axes, start_time=start,
+                         camera=camera,
                          lights=self.root_lights + self.included_lights, groups=groups,
                          warnings=self.warnings, files=self.files)
 
@@ -150,7 +151,8 @@ class _Reader(ViewReader):
     # ------------------------------------------------------------------ world
 
     def world(self, doc: XmlDoc, root, depth: int, main: bool):
-        """(window, camera, groups) of a <world>; an included world's window/camera are skipped."""
+        """((size, axes, start time), camera, groups) of a <world>; an included world's window
+        and camera are skipped."""
         self.attrs(doc, root, "world")
         lights = self.root_lights if main else self.included_lights
         groups: list[GroupDesc] = []
@@ -177,7 +179,7 @@ class _Reader(ViewReader):
             if window is None:
                 self.warn(doc.src.pos(root), "no <window>: using "
                           f"{DEFAULT_WINDOW[0]}x{DEFAULT_WINDOW[1]}")
-                window = DEFAULT_WINDOW
+                window = (DEFAULT_WINDOW, True, 0.0)
             if camera is None:
                 self.warn(doc.src.pos(root), "no <camera>: the camera will frame the scene")
         return window, camera, groups
@@ -228,7 +230,13 @@ class _Reader(ViewReader):
             self.no_children(doc, el, 'points need time="seconds"')
             return Translate(self.vec(doc, el, a, XYZ, 0.0))
         period = self._period(doc, el, a)
-        align = self.boolean(doc, el, a, "align", False)
+        word = a.get("align", "false").strip().lower()
+        if word == "outward":
+            return CurveTranslate(period, self._curve(doc, el, 0.0), outward=True)
+        if word not in BOOLEAN_WORDS:
+            raise self.attr_error(doc, el, "align", "must be true, false (or 1, 0) or outward, "
+                                                    f"got {quote(a['align'])}")
+        align = BOOLEAN_WORDS[word]
         return CurveTranslate(period, self._curve(doc, el, 0.0), align)
 
     def _scale(self, doc: XmlDoc, el, a: dict):

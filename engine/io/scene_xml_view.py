@@ -18,11 +18,15 @@ from engine.io.xml_fields import FieldReader, XmlDoc, quote
 class ViewReader(FieldReader):
     """Window, camera and lights (the reader's ``group`` method reads the player)."""
 
-    def window(self, doc: XmlDoc, el) -> tuple[int, int]:
+    def window(self, doc: XmlDoc, el) -> tuple[tuple[int, int], bool, float]:
+        """(size, axes shown, start time): ``axis="false"`` hides the axes (other engines'
+        scenes write it; the original always drew them), ``time="T"`` opens the scene at T s."""
         a = self.attrs(doc, el, "window")
         self.no_children(doc, el, "<window> has no children")
-        return (self._side(doc, el, a, "width", DEFAULT_WINDOW[0]),
+        size = (self._side(doc, el, a, "width", DEFAULT_WINDOW[0]),
                 self._side(doc, el, a, "height", DEFAULT_WINDOW[1]))
+        return (size, self.boolean(doc, el, a, "axis", True),
+                self.opt_number(doc, el, a, "time", 0.0))
 
     def _side(self, doc: XmlDoc, el, a: dict, key: str, default: int) -> int:
         text = a.get(key)

@@ -26,7 +26,7 @@ log = logging.getLogger("engine.io")
 
 _INF = math.inf
 _XYZ_LIST = ["x", "y", "z"]
-_BOOLS = {"true": True, "1": True, "false": False, "0": False}
+BOOLEAN_WORDS = {"true": True, "1": True, "false": False, "0": False}
 
 
 class XmlDoc:
@@ -166,7 +166,7 @@ class FieldReader:
         text = a.get(key)
         if text is None:
             return default
-        value = _BOOLS.get(text.strip().lower())
+        value = BOOLEAN_WORDS.get(text.strip().lower())
         if value is None:
             raise self.attr_error(doc, el, key, f"must be true or false (or 1 or 0), got "
                                                 f"{quote(text)}")

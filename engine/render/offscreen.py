@@ -97,7 +97,10 @@ def backend_for(scene, name: str, width: int, height: int, context=None):
 def render_frame(scene, t: float = 0.0, size: tuple[int, int] | None = None,
                  options: RenderOptions | None = None, backend: str = "soft", context=None):
     """Update the scene to time t and draw it; returns the backend, whose ``read_color``,
-    ``read_depth`` and ``read_ids`` give the buffers (e.g. for ``scene.pick``)."""
+    ``read_depth`` and ``read_ids`` give the buffers (e.g. for ``scene.pick``).  Without
+    ``options``, the defaults with the scene's own axes switch (``<window axis>``)."""
+    if options is None:
+        options = RenderOptions(axes=scene.desc.axes)
     width, height = size or scene.window
     scene.aspect = width / height
     scene.update(t)

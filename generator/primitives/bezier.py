@@ -131,9 +131,14 @@ def _limit_normals(control, u, v, size):
 )
 def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> MeshData:
     patch_file = find_patch(patch_file)
-    if not os.path.lexists(patch_file):
+    try:
+        os.lstat(patch_file)
+    except FileNotFoundError:  # not "Permission denied" or the like: the reader says those
         raise FormatError("cannot read patch file: no such file (bundled patch sets, found by "
-                          f"name: {', '.join(sorted(BUNDLED_PATCHES))})", SourcePos(patch_file))
+                          f"name: {', '.join(sorted(BUNDLED_PATCHES))})",
+                          SourcePos(patch_file)) from None
+    except OSError:
+        pass
     patches = read_patch(patch_file)
     if patches.count == 0:
         raise FormatError("the file defines no patches", SourcePos(patch_file, 1))

@@ -10,7 +10,8 @@ Hierarchy (every model has a ``name``)::
     per belt -> per band: one spin about Y at Kepler's rate for its radius
              -> per sector: a static group (an arc of the band)
              -> per asteroid: translate, rotate, scale -> "asteroid.3d"
-    comet: eccentric inclined aligned orbit -> { nucleus "Comet" ; emissive tail "Comet tail" }
+    comet: eccentric inclined orbit, +X turned away from the Sun (align="outward")
+           -> { nucleus "Comet" ; emissive tail "Comet tail" along +X }
 
 The sector groups are what makes culling cheap: each has a bounding sphere around its arc, so a
 sector behind the camera is skipped with all its asteroids, and the asteroids themselves carry no
@@ -29,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.io.scene_build import SceneBuilder, material
+from generator.solar.view import WINDOW, opening_camera, opening_time
 from generator.solar.bodies import (
     BELTS, COMET_ORBIT, COMET_RADIUS, DAY_S, DEFAULT_ASTEROIDS, MOONS, PLANETS, SUN_RADIUS,
     SUN_ROTATION_DAYS, SUN_TILT_DEG, YEAR_S, Belt, kepler_years, layout_au,
@@ -103,13 +105,18 @@ def _short(values, decimals: int = 4):
     return np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0   # + 0.0: no "-0"
 
 
-def _place(group, period: float, points: np.ndarray, align: bool) -> None:
-    """A path, or with a frozen clock the path's first point."""
+def _place(group, period: float, points: np.ndarray, align: bool | str) -> None:
+    """A path, or with a frozen clock the path's first point (turned as "outward" would)."""
     points = _short(points)
     if period > 0:
         group.curve_translate(float(_short(period, 6)), points, align=align)
-    else:
-        group.translate(*points[0])
+        return
+    group.translate(*points[0])
+    away = points[0] / max(float(np.linalg.norm(points[0])), 1e-300)
+    axis = np.cross((1.0, 0.0, 0.0), away)
+    if align == "outward" and np.linalg.norm(axis) > 1e-9:
+        angle = math.degrees(math.atan2(float(np.linalg.norm(axis)), float(away[0])))
+        group.rotate(float(_short(angle, 4)), *_short(axis, 6))
 
 
 def _spin(group, period: float) -> None:
@@ -131,7 +138,10 @@ def _tilt_axis(rng: np.random.Generator) -> tuple[float, float, float]:
     return tuple(_short((math.cos(azimuth), 0.0, math.sin(azimuth)), 6))
 
 
-def add_planets(scene: SceneBuilder, opt: SolarOptions) -> None:
+def add_planets(scene: SceneBuilder, opt: SolarOptions) -> list[tuple]:
+    """Every planet with its moons; returns (orbit points, period, radius) per planet, as
+    written, for the opening view."""
+    orbits = []
     for planet in PLANETS:
         rng = stream(opt.seed, "orbit", planet.name)
         size = opt.rocky if planet.kind == "rocky" else opt.gas
@@ -139,7 +149,9 @@ def add_planets(scene: SceneBuilder, opt: SolarOptions) -> None:
         points = kepler_points(planet.distance, planet.eccentricity, PLANET_POINTS, start,
                                planet.inclination, node, periapsis)
         orbit = scene.group()
-        _place(orbit, planet.years * YEAR_S * opt.time, points, align=False)
+        period = planet.years * YEAR_S * opt.time
+        _place(orbit, period, points, align=False)
+        orbits.append((_short(points), float(_short(period, 6)), planet.radius * size))
         system = orbit.group().rotate(planet.tilt, *_tilt_axis(rng))
         body = system.group()
         _spin(body, planet.rotation_days * DAY_S * opt.time)
@@ -157,6 +169,7 @@ def add_planets(scene: SceneBuilder, opt: SolarOptions) -> None:
             group.scale(moon.radius * opt.rocky).model("sphere.3d", name=moon.name,
                                                        texture=f"{moon.name.lower()}.png",
                                                        material=BODY_MATERIAL)
+    return orbits
 
 
 def belt_counts(total: int) -> list[int]:
@@ -219,24 +232,28 @@ def add_comet(scene: SceneBuilder, opt: SolarOptions) -> None:
     start, node, periapsis = rng.uniform(0.0, 2.0 * np.pi, 3)
     points = kepler_points(a, e, COMET_POINTS, start, inclination, node, periapsis)
     comet = scene.group()
-    _place(comet, float(kepler_years(layout_au(a))) * YEAR_S * opt.time, points, align=True)
+    # +X away from the Sun (at the origin) at every point of the orbit: the tail's direction.
+    _place(comet, float(kepler_years(layout_au(a))) * YEAR_S * opt.time, points, align="outward")
     radius = COMET_RADIUS * opt.rocky
     comet.group().scale(radius).model("comet.3d", name="Comet", texture="comet.png",
                                       material=BODY_MATERIAL)
-    # The cone primitive stands on XZ with its apex at +Y: turn the apex to +X (the nucleus,
-    # the path's direction) and shift it back so the tail widens behind the comet.
+    # The cone primitive stands on XZ with its apex at +Y: turn the apex to -X and shift it by
+    # the tail's length, so the apex sits on the nucleus and the tail widens away from the Sun.
     length = TAIL_LENGTH * radius
-    comet.group().translate(-length, 0, 0).rotate(-90, 0, 0, 1).scale(
+    comet.group().translate(length, 0, 0).rotate(90, 0, 0, 1).scale(
         TAIL_RADIUS * radius, length, TAIL_RADIUS * radius).model(
         "tail.3d", name="Comet tail", material=TAIL_MATERIAL)
 
 
 def build_scene(path, opt: SolarOptions) -> tuple[SceneBuilder, int]:
     """The whole scene for the file ``path``; returns (builder, number of belt sectors)."""
-    scene = SceneBuilder(path, window=(1024, 768))
-    scene.camera((640.0, 420.0, 820.0), (0.0, -40.0, 0.0), fov=60, near=1, far=8000, kind="free")
+    start = opening_time(opt.time)
+    scene = SceneBuilder(path, window=WINDOW)
+    scene.window(*WINDOW, axes=False, time=start)
     add_sun(scene, opt)
-    add_planets(scene, opt)
+    orbits = add_planets(scene, opt)
+    position, look_at, fov, near, far = opening_camera(*zip(*orbits), start)
+    scene.camera(_short(position, 1), _short(look_at, 1), fov=fov, near=near, far=far, kind="free")
     sectors = sum(add_belt(scene, opt, belt, n)
                   for belt, n in zip(BELTS, belt_counts(opt.asteroids)))
     add_comet(scene, opt)
