@@ -2,7 +2,8 @@
 
 Vertex at polar angle theta = i*pi/stacks (from +Y) and azimuth phi = j*2pi/slices:
 ``r (sin theta sin phi, cos theta, sin theta cos phi)`` -- phi = 0 at +Z, increasing towards +X,
-as in the original.  Texcoord (j/slices, 1 - i/stacks).
+as in the original.  Texcoord (j/slices, 1 - i/stacks): seen from outside s grows to the right
+and t upwards (north up), the readable layout, which is also the original's.
 
 Each pole is ``slices`` vertices, one per cap triangle, with s at the triangle's middle
 ((j + 0.5)/slices).  Fixed against the original: the south cap used texcoords one slice off and a
