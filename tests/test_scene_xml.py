@@ -547,9 +547,15 @@ def test_group_file_and_xmls_includes(tmp_path):
                  '<xmls><xml file="parts/deeper/moon.xml"/></xmls>'
                  '<lights><light type="spot" dirY="-1"/></lights></world>')
     s = read_scene(main)
-    assert s.warnings == [] and s.window == (5, 5) and s.camera.kind == "orbital"
-    # the main file's lights first, then the included ones in reading order
-    assert [light.kind for light in s.lights] == ["spot", "point", "directional", "directional"]
+    assert s.window == (5, 5) and s.camera.kind == "orbital"
+    # An included world brings its groups only: its lights, camera and window are dropped, one
+    # warning per included file (moon.xml is included twice), naming what went.
+    assert s.warnings == [
+        f"{tmp_path / 'parts' / 'deeper' / 'moon.xml'}:1:1: included world: dropped its "
+        "<lights> (1 light) (an included file contributes its groups only)",
+        f"{tmp_path / 'parts' / 'planet.xml'}:1:1: included world: dropped its <lights> "
+        "(1 light), <camera>, <window> (an included file contributes its groups only)"]
+    assert [light.kind for light in s.lights] == ["spot"]
     assert s.files == [main, tmp_path / "parts" / "planet.xml",
                        tmp_path / "parts" / "deeper" / "moon.xml"]
     planet_group, moon_group = s.groups
@@ -562,6 +568,46 @@ def test_group_file_and_xmls_includes(tmp_path):
     moon = planet_group.children[2].models[0]
     assert moon.file.base == tmp_path / "parts" / "deeper"
     assert moon_group.models[0].file.path == "moon.3d"
+
+
+def test_a_wall_included_six_times_brings_no_light(tmp_path):
+    """The scene that washed out white: each inclusion used to append the wall's light."""
+    write(tmp_path / "wall.xml", '<world><lights><light type="point" posY="3"/></lights>'
+                                 '<group><models><model file="wall.3d"/></models></group></world>')
+    walls = "".join(f'<group file="wall.xml"><transform><translate x="{i}"/></transform></group>'
+                    for i in range(6))
+    s = read_scene(write(tmp_path / "room.xml", f"{HEAD}<lights><light/></lights>{walls}</world>"))
+    assert len(s.lights) == 1 and len(s.groups) == 6
+    assert len(s.warnings) == 1 and "dropped its <lights> (1 light)" in s.warnings[0]
+    with pytest.raises(FormatError, match="dropped its <lights>"):
+        read_scene(tmp_path / "room.xml", strict=True)
+
+
+def test_includes_are_found_in_the_assets_folders_too(tmp_path):
+    """Some engines resolve includes from their working folder: --assets reaches them.  The
+    including file's folder comes first; the error lists each place tried once."""
+    write(tmp_path / "lib" / "parts" / "tree.xml",
+          '<world><group><models><model file="tree.3d"/></models></group></world>')
+    main = write(tmp_path / "scenes" / "park.xml",
+                 f'{HEAD}<group file="parts/tree.xml"/><xmls><xml file="parts/tree.xml"/></xmls>'
+                 "</world>")
+    # not found without the right folder: every place tried, once each
+    with pytest.raises(FormatError) as caught:
+        read_scene(main, assets=[tmp_path / "elsewhere", tmp_path / "elsewhere"])
+    message = str(caught.value)
+    assert message.startswith(f"{main}:1:")
+    assert "included file 'parts/tree.xml' not found (tried: " in message
+    assert message.count(str(tmp_path / "elsewhere" / "parts" / "tree.xml")) == 1
+    assert str(tmp_path / "scenes" / "parts" / "tree.xml") in message
+    s = read_scene(main, assets=[tmp_path / "lib"])
+    assert len(s.groups) == 2 and s.files[-1] == tmp_path / "lib" / "parts" / "tree.xml"
+    tree = s.groups[0].children[0].models[0]
+    assert tree.file.base == tmp_path / "lib" / "parts"  # its own paths are relative to it
+    # the includer's folder wins over --assets
+    write(tmp_path / "scenes" / "parts" / "tree.xml",
+          '<world><group><models><model file="near.3d"/></models></group></world>')
+    near = read_scene(main, assets=[tmp_path / "lib"]).groups[0].children[0].models[0]
+    assert near.file.path == "near.3d"
 
 
 def test_xmls_inside_a_group(tmp_path):
@@ -594,7 +640,8 @@ def test_missing_or_broken_include_is_an_error_at_the_including_element(tmp_path
     main = write(tmp_path / "m.xml", '<world>\n<group>\n  <group file="nope.xml"/></group></world>')
     with pytest.raises(FormatError) as info:
         read_scene(main)
-    assert str(info.value).startswith(f"{main}:3:3: cannot read included file")
+    assert str(info.value) == (f"{main}:3:3: included file 'nope.xml' not found (tried: "
+                               f"{tmp_path / 'nope.xml'})")
     write(tmp_path / "bad.xml", "<world>\n<group></world>")
     write(tmp_path / "m2.xml", '<world><xmls><xml file="bad.xml"/></xmls></world>')
     with pytest.raises(FormatError) as info:

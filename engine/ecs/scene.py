@@ -275,7 +275,7 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
     """
     from engine.io.scene_xml import read_scene
 
-    desc = read_scene(path, strict=strict)
+    desc = read_scene(path, strict=strict, assets=assets)
     if not strict:
         return Scene(desc, assets=assets, backend=backend)
     logger, seen = logging.getLogger("engine"), KeptWarnings()

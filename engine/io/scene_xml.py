@@ -21,9 +21,12 @@ The schema is the assignment's (SEED_FEATURES 4.1) with these tolerances and ext
 * colours are 0-255 divided by 255 (not clamped); missing components keep the assignment defaults
   (diffuse 200, ambient 50, specular 0, emissive 0, shininess 0);
 * includes: ``<group file="x.xml">`` adds x.xml's top-level groups as children of the group, and
-  ``<xmls><xml file="x.xml"/></xmls>`` (in the world or a group) adds them at that level; their
-  lights are appended to the scene's (after the main file's); their window and camera are ignored.
-  Paths are relative to the including file; a cycle is an error naming the chain.
+  ``<xmls><xml file="x.xml"/></xmls>`` (in the world or a group) adds them at that level.  An
+  included world contributes its groups only: its ``<lights>``, ``<camera>`` and ``<window>``
+  are dropped with one warning per included file naming them (a wall included six times with
+  its light would light the scene six times over).  Paths are found like models and textures:
+  relative to the including file, then in each ``assets`` folder (the error lists each place
+  tried once); a cycle is an error naming the chain.
 
 Unknown elements and attributes are ignored with one warning per distinct name (logged on
 ``engine.io`` and kept in ``SceneDesc.warnings`` as ``file:line:col: message``); ``strict=True``
@@ -41,6 +44,7 @@ import numpy as np
 
 from engine.core.errors import FormatError
 from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.io.assets import resolve
 from engine.io.scene_desc import (
     DEFAULT_WINDOW, AssetRef, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
 )
@@ -52,23 +56,25 @@ from engine.io.xml_fields import BOOLEAN_WORDS, XmlDoc, plain_points, quote
 from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
 
 
-def read_scene(path: str | os.PathLike, *, strict: bool = False) -> SceneDesc:
-    """Read an XML world file and its includes.
+def read_scene(path: str | os.PathLike, *, strict: bool = False,
+               assets: list | None = None) -> SceneDesc:
+    """Read an XML world file and its includes (looked for beside the including file, then in
+    each folder of ``assets``, as models and textures are).
 
     Raises:
         FormatError: unreadable, unsafe or malformed XML, or a scene that breaks the schema (with
             file:line:col); with ``strict``, also anything that would only be a warning.
     """
     name = os.fspath(path)
-    return _Reader(name, strict).scene(name, read_xml_bytes(name))
+    return _Reader(name, strict, assets).scene(name, read_xml_bytes(name))
 
 
 def parse_scene(source: str | bytes, path: str | os.PathLike = "<string>", *,
-                strict: bool = False) -> SceneDesc:
+                strict: bool = False, assets: list | None = None) -> SceneDesc:
     """Parse XML world text; ``path`` names it in messages and its folder is the base of the
     relative paths (assets and includes).  Raises FormatError like :func:`read_scene`."""
     name = os.fspath(path)
-    return _Reader(name, strict).scene(name, to_bytes(source))
+    return _Reader(name, strict, assets).scene(name, to_bytes(source))
 
 
 class _Reader(ViewReader):
@@ -77,11 +83,12 @@ class _Reader(ViewReader):
     ATTRS = ATTRS
     CHILDREN = CHILDREN
 
-    def __init__(self, name: str, strict: bool):
+    def __init__(self, name: str, strict: bool, assets: list | None = None):
         super().__init__(strict)
         self.files: list[Path] = []
+        self.search = [Path(p) for p in (assets or [])]
         self.root_lights: list[LightDesc] = []
-        self.included_lights: list[LightDesc] = []
+        self._dropped_said: set[str] = set()   # included files already warned about
         self._stack: list[tuple[str, str]] = []      # (real path, display name) being read
         self._cache: dict[str, bytes] = {}
         self._includes = 0
@@ -110,7 +117,7 @@ class _Reader(ViewReader):
         self._stack.pop()
         return SceneDesc(path=Path(name), window=window, axes=axes, start_time=start,
                          camera=camera,
-                         lights=self.root_lights + self.included_lights, groups=groups,
+                         lights=self.root_lights, groups=groups,
                          warnings=self.warnings, files=self.files)
 
     @staticmethod
@@ -130,6 +137,11 @@ class _Reader(ViewReader):
         if len(self._stack) > MAX_GROUP_DEPTH:   # <xmls> chains nest files but not groups
             raise FormatError(f"includes are nested more than {MAX_GROUP_DEPTH} deep", where)
         path = os.path.join(doc.base, written)
+        if not os.path.lexists(path):  # beside the includer first, then in each --assets folder
+            try:
+                path = os.fspath(resolve(AssetRef(written, Path(doc.base), where), self.search))
+            except FormatError as exc:
+                raise FormatError(f"included {exc.message}", where) from None
         real = os.path.realpath(path)
         if any(real == seen for seen, _ in self._stack):
             chain = [shown for _, shown in self._stack] + [self._display(path)]
@@ -151,23 +163,28 @@ class _Reader(ViewReader):
     # ------------------------------------------------------------------ world
 
     def world(self, doc: XmlDoc, root, depth: int, main: bool):
-        """((size, axes, start time), camera, groups) of a <world>; an included world's window
-        and camera are skipped."""
+        """((size, axes, start time), camera, groups) of a <world>; an included world's
+        lights, window and camera are dropped (one warning per included file)."""
         self.attrs(doc, root, "world")
-        lights = self.root_lights if main else self.included_lights
         groups: list[GroupDesc] = []
         window = camera = None
+        dropped: dict[str, int] = {}
         for name, child in self.children(doc, root, "world"):
             if name == "group":
                 groups.append(self.group(doc, child, depth + 1))
             elif name == "xmls":
                 self.xmls(doc, child, groups, depth)
+            elif not main:
+                if name == "lights":   # still checked: a broken light is an error anywhere
+                    self.attrs(doc, child, "lights")
+                    for _, light in self.children(doc, child, "lights"):
+                        self.light(doc, light)
+                        dropped["light"] = dropped.get("light", 0) + 1
+                dropped.setdefault(name, 0)
             elif name == "lights":
                 self.attrs(doc, child, "lights")
-                lights.extend(self.light(doc, light) for _, light in
-                              self.children(doc, child, "lights"))
-            elif not main:
-                continue
+                self.root_lights.extend(self.light(doc, light) for _, light in
+                                        self.children(doc, child, "lights"))
             elif (window if name == "window" else camera) is not None:
                 self.warn(doc.src.pos(child),
                           f"duplicate <{child.tag}> in <{root.tag}> (only the first is used)")
@@ -182,6 +199,13 @@ class _Reader(ViewReader):
                 window = (DEFAULT_WINDOW, True, 0.0)
             if camera is None:
                 self.warn(doc.src.pos(root), "no <camera>: the camera will frame the scene")
+        elif dropped and doc.name not in self._dropped_said:
+            self._dropped_said.add(doc.name)
+            what = [f"<{n}>" + (f" ({dropped['light']} light{'s' * (dropped['light'] != 1)})"
+                                if n == "lights" else "")
+                    for n in ("lights", "camera", "window") if n in dropped]
+            self.warn(doc.src.pos(root), f"included world: dropped its {', '.join(what)} (an "
+                                         "included file contributes its groups only)")
         return window, camera, groups
 
     def group(self, doc: XmlDoc, el, depth: int) -> GroupDesc:
