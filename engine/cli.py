@@ -58,7 +58,7 @@ def _vec(v) -> str:
 
 def info_text(scene, seconds: float, warnings: list[str]) -> str:
     """The report of ``engine info`` (also used by tests)."""
-    from engine.core.steps import CurveTranslate, TimedRotate, TimedScale
+    from engine.core.steps import CurveTranslate, GrowScale, TimedRotate, TimedScale
 
     cam = scene.camera
     arrays = scene.arrays
@@ -85,7 +85,7 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
         f"textures: {len(scene.textures)}",
         f"animated groups: {len(arrays.animated)} (timed rotations {count(TimedRotate)}, "
         f"Catmull-Rom translations {count(CurveTranslate)} of which {aligned} aligned, "
-        f"timed scales {count(TimedScale)})",
+        f"timed scales {count(TimedScale)}, growing scales {count(GrowScale)})",
         f"bounds: centre {_vec(center)}, radius {radius:g}" if radius >= 0 else "bounds: empty",
         f"files read: {len(scene.desc.files)} XML",
         f"load time: {seconds:.3f} s",

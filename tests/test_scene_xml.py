@@ -300,9 +300,11 @@ def test_bad_number_in_a_curve_point_names_the_point():
     ("<transform><scale time='2'><point/></scale></transform>", "2:19",
      "<scale time=\"2\"> needs at least 4 <point> elements"),
     ("<transform><rotate time='0' y='1'/></transform>", "2:27",
-     '<rotate> attribute "time" must be > 0 seconds, got 0'),
-    (f"<transform><translate time='-1'>{FOUR}</translate></transform>", "2:30",
-     '<translate> attribute "time" must be > 0 seconds, got -1'),
+     '<rotate> attribute "time" must be non-zero seconds, got 0'),
+    (f"<transform><translate time='0'>{FOUR}</translate></transform>", "2:30",
+     '<translate> attribute "time" must be non-zero seconds, got 0'),
+    ("<transform><scale time='-2' x='2'/></transform>", "2:26",
+     '<scale> attribute "time" must be > 0 seconds, got -2'),
     ("<transform><rotate x='1'/></transform>", "2:19",
      '<rotate> is missing required attribute "angle"'),
     ("<transform><rotate angle='5' x='0' y='0' z='0'/></transform>", "2:19",
@@ -310,6 +312,8 @@ def test_bad_number_in_a_curve_point_names_the_point():
     ("<transform><rotate time='5'/></transform>", "2:19", "axis (x, y, z) must not be"),
 ])
 def test_group_errors(body, where, fragment):
+    """(A negative time runs a rotation, a path or a scale loop backwards; a growing scale
+    needs a positive one.)"""
     msg = error(f"<world>\n<group>{body}</group></world>")
     assert msg.startswith(f"e.xml:{where}: ") and fragment in msg
 
@@ -860,3 +864,62 @@ def test_a_directional_light_without_direction_lights_from_above(tmp_path):
     sun, spot = read_scene(path).lights
     assert sun.kind == "directional" and sun.direction.tolist() == [0, 1, 0]
     assert spot.kind == "spot" and spot.direction.tolist() == [0, -1, 0]
+
+
+# ----------------------------------------------------------- what other engines' scenes write
+
+def _model_world(tmp_path, transform: str, times):
+    """The world matrix of one model under ``transform`` at each of ``times``."""
+    from engine.ecs.scene import load_scene
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "b.3d", default_registry().get("box")(length=0.1, divisions=1))
+    path = tmp_path / f"s{abs(hash(transform))}.xml"
+    path.write_text(f"{HEAD}<group><transform>{transform}</transform><models>"
+                    '<model file="b.3d"/></models></group></world>')
+    scene = load_scene(path)
+    out = []
+    for t in times:
+        scene.update(float(t))
+        out.append(scene.model_world(np.array([0]))[0].copy())
+    return np.array(out), scene.warnings
+
+
+def test_a_negative_time_runs_rotations_and_paths_backwards(tmp_path):
+    times = np.linspace(0.0, 7.0, 15)
+    back, _ = _model_world(tmp_path, '<rotate time="-3" x="0.3" y="1"/>', times)
+    clockwise, _ = _model_world(tmp_path, '<rotate time="3" x="0.3" y="1" clockwise="true"/>',
+                                times)
+    assert np.allclose(back, clockwise, atol=1e-12)
+    path = ('<translate time="{t}" align="true"><point x="2"/><point z="-1"/><point x="-2" y="1"/>'
+            '<point z="3"/><point x="1" z="1"/></translate>')
+    back, _ = _model_world(tmp_path, path.format(t=-5), times)
+    ahead, _ = _model_world(tmp_path, path.format(t=5), -times)
+    assert np.allclose(back[:, :3, 3], ahead[:, :3, 3], atol=1e-12)  # where it is: p(-t)
+    assert np.allclose(back[:, :3, 0], -ahead[:, :3, 0], atol=1e-9)  # heading the other way
+    assert not np.allclose(back[3], ahead[-4])
+
+
+def test_a_scale_with_a_time_and_no_points_grows_then_holds(tmp_path):
+    mats, _ = _model_world(tmp_path, '<scale time="4" x="2" y="3" z="0.5"/>',
+                           [-1.0, 0.0, 1.0, 2.0, 4.0, 9.0])
+    factors = np.stack([np.linalg.norm(m[:3, :3], axis=0) for m in mats])
+    assert np.allclose(factors, [[0, 0, 0], [0, 0, 0], [0.5, 0.75, 0.125], [1, 1.5, 0.25],
+                                 [2, 3, 0.5], [2, 3, 0.5]], atol=1e-12)
+    from engine.io.scene_write import scene_text
+
+    desc = scene('<group><transform><scale time="4" x="2" y="3" z="0.5"/></transform></group>')
+    assert '<scale time="4" x="2" y="3" z="0.5"/>' in scene_text(desc)
+    (step,) = parse_scene(scene_text(desc), "again.xml").groups[0].steps
+    assert step.period == 4 and np.array_equal(step.target, [2, 3, 0.5])
+
+
+def test_rotate_angle_zero_about_no_axis_is_the_identity_with_a_warning(tmp_path):
+    mats, warnings = _model_world(tmp_path, '<rotate angle="0" x="0" y="0" z="0"/>'
+                                            '<translate x="1"/>', [0.0])
+    assert np.allclose(mats[0], [[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    assert len(warnings) == 1 and "angle 0 and axis (0, 0, 0): the identity" in warnings[0]
+    with pytest.raises(FormatError, match="the identity"):
+        parse_scene(f'{HEAD}<group><transform><rotate angle="0"/></transform></group></world>',
+                    "s.xml", strict=True)

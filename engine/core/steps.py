@@ -10,7 +10,10 @@ steps are constant; timed steps are functions of the time t in seconds:
   (every segment ``period / N``), optionally aligning the model's +X with the tangent
   (``align``) or pointing it away from the origin of the group's parent frame (``outward``: a
   comet's tail away from the Sun at the origin);
-* :class:`TimedScale` -- a closed Catmull-Rom loop of scale factors through ``points``.
+* :class:`TimedScale` -- a closed Catmull-Rom loop of scale factors through ``points``;
+* :class:`GrowScale` -- scale factors growing linearly from 0 to ``target`` over ``period``
+  seconds, then held (``<scale time=T x y z/>`` without points, an extension other engines'
+  scenes use).
 
 Angles are degrees here (as in the XML) and radians inside the kernels.  Vectors are float64.
 """
@@ -87,9 +90,18 @@ class TimedScale:
         object.__setattr__(self, "points", pts)
 
 
-Step = Translate | Rotate | Scale | TimedRotate | CurveTranslate | TimedScale
+@dataclass(frozen=True, slots=True)
+class GrowScale:
+    period: float
+    target: np.ndarray          # (3,) the factors reached at t = period and kept after
+
+    def __post_init__(self):
+        object.__setattr__(self, "target", _vec(self.target))
+
+
+Step = Translate | Rotate | Scale | TimedRotate | CurveTranslate | TimedScale | GrowScale
 STATIC_STEPS = (Translate, Rotate, Scale)
-TIMED_STEPS = (TimedRotate, CurveTranslate, TimedScale)
+TIMED_STEPS = (TimedRotate, CurveTranslate, TimedScale, GrowScale)
 
 
 def is_timed(step) -> bool:

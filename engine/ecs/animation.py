@@ -12,7 +12,7 @@ parts folded in at build time (A, b: the 3x3 and translation of an affine matrix
 * Catmull-Rom translation by p: ``local = [A0 A1 | A0 (b1 + p) + b0]`` -- only the translation
   moves; with ``align`` the rotation R(t) enters as ``A0 R A1`` and ``A0 R b1``.
 
-Rows with several timed steps (or a timed scale) take the general path: one batched 4x4 product
+Rows with several timed steps (or a timed or growing scale) take the general path: one batched 4x4 product
 per factor.  No per-row Python per frame.
 """
 
@@ -22,10 +22,10 @@ import numpy as np
 
 from engine.core.curves import CurveSet, phases
 from engine.core.normals import directions
-from engine.core.steps import CurveTranslate, TimedRotate, TimedScale, is_timed
+from engine.core.steps import CurveTranslate, GrowScale, TimedRotate, TimedScale, is_timed
 from engine.core.transforms import identities, rotations, scalings, static_step_matrix, translations
 
-_KINDS = (TimedRotate, CurveTranslate, TimedScale)
+_KINDS = (TimedRotate, CurveTranslate, TimedScale, GrowScale)
 
 
 class _Tables:
@@ -35,6 +35,7 @@ class _Tables:
         self.rot_period, self.rot_axis, self.rot_sign = [], [], []
         self.curve_pts, self.curve_period, self.curve_align = [], [], []
         self.scale_pts, self.scale_period = [], []
+        self.grow_target, self.grow_period = [], []
 
     def add(self, step) -> int:
         if isinstance(step, TimedRotate):
@@ -47,6 +48,10 @@ class _Tables:
             self.curve_period.append(step.period)
             self.curve_align.append("outward" if step.outward else step.align)
             return len(self.curve_pts) - 1
+        if isinstance(step, GrowScale):
+            self.grow_target.append(step.target)
+            self.grow_period.append(step.period)
+            return len(self.grow_target) - 1
         self.scale_pts.append(step.points)
         self.scale_period.append(step.period)
         return len(self.scale_pts) - 1
@@ -64,6 +69,8 @@ class _Tables:
         if self.aligned.size:
             self.curves.prepare_frames(self.aligned)
         self.scales = CurveSet(self.scale_pts, self.scale_period)
+        self.grow_target = np.array(self.grow_target, dtype=np.float64).reshape(-1, 3)
+        self.grow_period = np.array(self.grow_period, dtype=np.float64)
 
 
 class _Frame:
@@ -84,6 +91,7 @@ class _Frame:
                 self.rot = np.zeros((len(tables.curves), 3, 3))
                 self.rot[tables.aligned] = tables.curves.aligned_rotations(t, heading)
         self.scale = tables.scales.evaluate(t)[0] if len(tables.scales) else None
+        self.grow = tables.grow_target * np.clip(t / tables.grow_period, 0.0, 1.0)[:, None]
 
     def matrices(self, kind, src: np.ndarray, tables: _Tables) -> np.ndarray:
         """(n, 4, 4) matrices of the timed steps ``src`` of ``kind``."""
@@ -95,6 +103,8 @@ class _Frame:
                 aligned = tables.is_aligned[src]
                 mats[aligned, :3, :3] = self.rot[src[aligned]]
             return mats
+        if kind is GrowScale:
+            return scalings(self.grow[src])
         return scalings(self.scale[src])
 
 
@@ -117,7 +127,7 @@ class AnimationProgram:
         ids = [[tables.add(f[j]) for j in range(1, len(f), 2)] for f in factors]
         tables.freeze()
         single = [i for i, f in enumerate(factors)
-                  if len(f) == 3 and not isinstance(f[1], TimedScale)]
+                  if len(f) == 3 and isinstance(f[1], (TimedRotate, CurveTranslate))]
         general = sorted(set(range(len(factors))) - set(single))
         rot = [i for i in single if isinstance(factors[i][1], TimedRotate)]
         cur = [i for i in single if isinstance(factors[i][1], CurveTranslate)]

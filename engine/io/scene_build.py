@@ -28,7 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from engine.core.errors import UsageError
-from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.core.steps import (
+    CurveTranslate, GrowScale, Rotate, Scale, TimedRotate, TimedScale, Translate,
+)
 from engine.io.scene_desc import (
     DEFAULT_AMBIENT, DEFAULT_DIFFUSE, DEFAULT_FAR, DEFAULT_FOV, DEFAULT_NEAR, DEFAULT_SPOT_CUTOFF,
     AssetRef, CameraDesc, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
@@ -158,6 +160,12 @@ class GroupBuilder:
     def timed_scale(self, period: float, points) -> GroupBuilder:
         """Scale factors along the closed Catmull-Rom loop through ``points`` (N >= 4)."""
         return self.step(TimedScale(_period(period, "scale"), _curve(points, "scale")))
+
+    def grow_scale(self, period: float, x: float = 1.0, y: float = 1.0,
+                   z: float = 1.0) -> GroupBuilder:
+        """Scale factors growing linearly from 0 to (x, y, z) over ``period`` seconds, then
+        held (``<scale time x y z/>`` without points)."""
+        return self.step(GrowScale(_period(period, "scale"), _finite((x, y, z), 3, "scale")))
 
     def model(self, file: str | os.PathLike, name: str = "",
               texture: str | os.PathLike | None = None,

@@ -34,7 +34,9 @@ from pathlib import Path
 import numpy as np
 
 from engine.core.errors import UsageError
-from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.core.steps import (
+    CurveTranslate, GrowScale, Rotate, Scale, TimedRotate, TimedScale, Translate,
+)
 from engine.io.atomic import atomic_output
 from engine.io.scene_desc import AssetRef, CameraDesc, GroupDesc, LightDesc, MaterialDesc, SceneDesc
 
@@ -227,6 +229,9 @@ class _Writer:
             for point in step.points:
                 self.emit(depth + 1, f"<point {_vec_attrs(point, xyz, f'{tag} point')}/>")
             self.emit(depth, f"</{tag}>")
+        elif isinstance(step, GrowScale):
+            self.emit(depth, f'<scale time="{self.period(step)}" '
+                             f'{_vec_attrs(step.target, xyz, "scale")}/>')
         else:
             raise UsageError(f"unknown transform step {type(step).__name__}")
 

@@ -43,7 +43,9 @@ from pathlib import Path
 import numpy as np
 
 from engine.core.errors import FormatError
-from engine.core.steps import CurveTranslate, Rotate, Scale, TimedRotate, TimedScale, Translate
+from engine.core.steps import (
+    CurveTranslate, GrowScale, Rotate, Scale, TimedRotate, TimedScale, Translate,
+)
 from engine.io.assets import resolve
 from engine.io.scene_desc import (
     DEFAULT_WINDOW, AssetRef, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
@@ -253,21 +255,25 @@ class _Reader(ViewReader):
         if "time" not in a:
             self.no_children(doc, el, 'points need time="seconds"')
             return Translate(self.vec(doc, el, a, XYZ, 0.0))
-        period = self._period(doc, el, a)
+        period = self._period(doc, el, a, backwards=True)
         word = a.get("align", "false").strip().lower()
-        if word == "outward":
-            return CurveTranslate(period, self._curve(doc, el, 0.0), outward=True)
-        if word not in BOOLEAN_WORDS:
+        if word != "outward" and word not in BOOLEAN_WORDS:
             raise self.attr_error(doc, el, "align", "must be true, false (or 1, 0) or outward, "
                                                     f"got {quote(a['align'])}")
-        align = BOOLEAN_WORDS[word]
-        return CurveTranslate(period, self._curve(doc, el, 0.0), align)
+        points = _direction(self._curve(doc, el, 0.0), period)
+        if word == "outward":
+            return CurveTranslate(abs(period), points, outward=True)
+        return CurveTranslate(abs(period), points, BOOLEAN_WORDS[word])
 
     def _scale(self, doc: XmlDoc, el, a: dict):
         if "time" not in a:
             self.no_children(doc, el, 'points need time="seconds"')
             return Scale(self.vec(doc, el, a, XYZ, 1.0))
-        return TimedScale(self._period(doc, el, a), self._curve(doc, el, 1.0))
+        if not any(isinstance(child.tag, str) and child.tag.lower() == "point" for child in el):
+            # no points: grow linearly from 0 to the factors written, then hold (an extension)
+            return GrowScale(self._period(doc, el, a), self.vec(doc, el, a, XYZ, 1.0))
+        period = self._period(doc, el, a, backwards=True)
+        return TimedScale(abs(period), _direction(self._curve(doc, el, 1.0), period))
 
     def _rotate(self, doc: XmlDoc, el, a: dict):
         self.no_children(doc, el, "<rotate> has no children")
@@ -275,20 +281,28 @@ class _Reader(ViewReader):
         if not timed and "angle" not in a:
             raise FormatError(f'<{el.tag}> is missing required attribute "angle" (or "time" for '
                               "a timed rotation)", doc.src.pos(el))
-        period = self._period(doc, el, a) if timed else 0.0
+        period = self._period(doc, el, a, backwards=True) if timed else 0.0
         angle = 0.0 if timed else self.number(doc, el, "angle", a["angle"])
         axis = self.vec(doc, el, a, XYZ, 0.0)
         if axis == [0.0, 0.0, 0.0]:
+            if not timed and angle == 0.0:  # "no rotation", as some exporters write it
+                self.warn(doc.src.pos(el), f"<{el.tag}> with angle 0 and axis (0, 0, 0): "
+                                           "the identity (no rotation)")
+                return Rotate(0.0, (0.0, 1.0, 0.0))
             raise FormatError(f"<{el.tag}> axis (x, y, z) must not be (0, 0, 0)",
                               doc.src.pos(el))
         if timed:
-            return TimedRotate(period, axis, self.boolean(doc, el, a, "clockwise", False))
+            clockwise = self.boolean(doc, el, a, "clockwise", False)
+            return TimedRotate(abs(period), axis, clockwise != (period < 0))
         return Rotate(angle, axis)
 
-    def _period(self, doc: XmlDoc, el, a: dict) -> float:
+    def _period(self, doc: XmlDoc, el, a: dict, backwards: bool = False) -> float:
+        """The ``time`` in seconds: > 0, or with ``backwards`` any non-zero value (a negative
+        time runs the step backwards with the same period)."""
         period = self.number(doc, el, "time", a["time"])
-        if period <= 0:
-            raise self.attr_error(doc, el, "time", f"must be > 0 seconds, got {period:g}")
+        if period == 0 or (period < 0 and not backwards):
+            raise self.attr_error(doc, el, "time", f"must be {'non-zero' if backwards else '> 0'}"
+                                                   f" seconds, got {period:g}")
         return period
 
     def _curve(self, doc: XmlDoc, el, default: float):
@@ -342,3 +356,12 @@ class _Reader(ViewReader):
             setattr(material, name, tuple(o if v == INF else v / 255.0
                                           for o, v in zip(old, rgb)))
         return material
+
+
+def _direction(points, period: float):
+    """The loop's points for a path run backwards when ``period`` < 0: the same first point,
+    then the others in reverse order (the same curve, travelled the other way)."""
+    if period > 0:
+        return points
+    points = list(points) if not isinstance(points, np.ndarray) else points
+    return np.concatenate([np.asarray(points[:1]), np.asarray(points[:0:-1])]).reshape(-1, 3)
