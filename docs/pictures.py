@@ -96,6 +96,7 @@ def examples(out_dir: Path, backend: str, work: Path) -> None:
     folder.mkdir()
     for scene in (ROOT / "examples").glob("*.xml"):
         shutil.copy(scene, folder / scene.name)
+    shutil.copytree(ROOT / "examples" / "parts", folder / "parts")
     run(sys.executable, str(ROOT / "examples" / "build.py"), str(folder))
     for scene, name, t in EXAMPLES:
         render(folder / scene, out_dir / name, EXAMPLE_SIZE, t, backend, work)

@@ -324,7 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--fps", type=_positive, default=25.0, metavar="F",
                         help="frames per second of an animation (default 25)")
     render.add_argument("--polygon", choices=("auto", "fill", "line"), default="auto",
-                        help="auto: wireframe without lights, filled and lit with lights")
+                        help="auto: filled (lit with lights, else unlit) unless the scene has "
+                             "no lights, textures or colours: then a white wireframe")
     render.add_argument("--no-axes", action="store_true",
                         help="hide the X/Y/Z axes (a scene's <window axis=\"false\"> does too)")
     render.add_argument("--no-curves", action="store_true", help="hide the Catmull-Rom paths")

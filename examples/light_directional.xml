@@ -1,5 +1,5 @@
 <!-- A directional light, like the sun, from the upper left (dirX, dirY, dirZ point towards the light): every point of the flat floor gets the same light, and every ball is lit on its upper left.
-     The floor and the balls are lights_stage.xml, included. -->
+     The floor and the balls are parts/stage.xml, included. -->
 <world>
     <window width="640" height="480" />
     <camera>
@@ -11,5 +11,5 @@
     <lights>
         <light type="directional" dirX="-0.6" dirY="1" dirZ="0.5" />
     </lights>
-    <group file="lights_stage.xml" />
+    <group file="parts/stage.xml" />
 </world>

@@ -1,5 +1,5 @@
 <!-- A point light above the front left, between the matte and the shiny ball: light spreads from one place, so the floor is brightest under it and darkens away from it, and each ball is lit on the side facing it.
-     The floor and the balls are lights_stage.xml, included. -->
+     The floor and the balls are parts/stage.xml, included. -->
 <world>
     <window width="640" height="480" />
     <camera>
@@ -11,5 +11,5 @@
     <lights>
         <light type="point" posX="-0.9" posY="2" posZ="1.2" />
     </lights>
-    <group file="lights_stage.xml" />
+    <group file="parts/stage.xml" />
 </world>

@@ -1,5 +1,5 @@
 <!-- A spot light (a cone of light, 18 degrees from its axis to its edge) over the shiny ball: a bright disc on the floor with a hard edge and black outside it (the floor has no ambient).  The matte ball, outside the cone, keeps only its ambient colour; the glowing one its emissive.
-     The floor and the balls are lights_stage.xml, included. -->
+     The floor and the balls are parts/stage.xml, included. -->
 <world>
     <window width="640" height="480" />
     <camera>
@@ -11,5 +11,5 @@
     <lights>
         <light type="spot" posX="0" posY="4" posZ="0.5" dirX="0" dirY="-4" dirZ="-0.5" cutoff="18" />
     </lights>
-    <group file="lights_stage.xml" />
+    <group file="parts/stage.xml" />
 </world>

@@ -48,6 +48,7 @@ def built(tmp_path_factory, build) -> Path:
     folder = tmp_path_factory.mktemp("examples")
     for xml in EXAMPLES.glob("*.xml"):
         shutil.copy(xml, folder)
+    shutil.copytree(EXAMPLES / "parts", folder / "parts")  # what the scenes include
     written = build.build(folder)
     assert len(written) == len(build.MODELS) + len(build.TEXTURES)
     return folder

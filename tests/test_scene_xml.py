@@ -923,3 +923,38 @@ def test_rotate_angle_zero_about_no_axis_is_the_identity_with_a_warning(tmp_path
     with pytest.raises(FormatError, match="the identity"):
         parse_scene(f'{HEAD}<group><transform><rotate angle="0"/></transform></group></world>',
                     "s.xml", strict=True)
+
+
+def test_texture_and_colour_written_after_a_self_closed_model_belong_to_it():
+    """One scene lost 14 of 18 planets' textures this way: each is taken, one warning counts."""
+    planets = "".join(f'<model file="p{i}.3d"/><texture file="p{i}.jpg"/>'
+                      f'<color><diffuse R="{i}" G="0" B="0"/></color>' for i in range(14))
+    s = scene(f"<group><models>{planets}</models></group>")
+    models = s.groups[0].models
+    assert [m.texture.path for m in models] == [f"p{i}.jpg" for i in range(14)]
+    assert [round(m.material.diffuse[0] * 255) for m in models] == list(range(14))
+    assert len(s.warnings) == 1
+    assert "28 <texture>/<color> elements written after a self-closed <model/>" in s.warnings[0]
+    with pytest.raises(FormatError, match="after a self-closed <model/>"):
+        scene(f"<group><models>{planets}</models></group>", strict=True)
+    # Nothing to belong to, or a model that has its own already: ignored with a warning.
+    s = scene('<group><models><texture file="t.png"/><model file="m.3d"><texture file="a.png"/>'
+              '</model><texture file="b.png"/></models></group>')
+    assert s.groups[0].models[0].texture.path == "a.png"
+    assert [w.split(": ", 1)[1] for w in s.warnings] == [
+        "<texture> in <models> (ignored: no <model> before it)",
+        "<texture> in <models> (ignored: its model has one already)"]
+
+
+def test_colour_attributes_are_the_diffuse_colour():
+    m = group('<models><model file="m.3d"><color r="255" g="0" b="51"/></model>'
+              '<model file="n.3d" color="#FF8000"/><model file="o.3d"><color r="10">'
+              '<diffuse R="20"/></color></model><model file="p.3d"/></models>').models
+    assert m[0].material.diffuse == (1.0, 0.0, 0.2) and m[0].material.given
+    assert m[1].material.diffuse == (1.0, 128 / 255, 0.0) and m[1].material.given
+    assert m[2].material.diffuse[0] == 20 / 255  # a <diffuse> child wins over r g b
+    assert not m[3].material.given
+    for text in ("red", "#12345", "#12345g", "ff0000"):
+        msg = error(f'<world>\n<group><models><model file="m.3d" color="{text}"/></models>'
+                    "</group></world>")
+        assert '<model> attribute "color" must be #rrggbb (hexadecimal)' in msg, msg

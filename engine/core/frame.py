@@ -46,8 +46,10 @@ ANCHOR_SPAN = 1000.0
 class RenderOptions:
     """The render toggles shared by both backends and the window.
 
-    polygon 'auto' draws an unlit white wireframe when the scene has no lights (the teacher's
-    phase 1-3 look) and filled, lit surfaces when it has lights.
+    polygon 'auto' draws an unlit white wireframe when the scene has no lights and no model
+    with a texture or a colour of its own (the teacher's phase 1-3 look), and filled surfaces
+    otherwise: lit when the scene has lights, else as OpenGL with lighting off (the texture
+    times the model's colour, at full brightness).
     """
 
     polygon: str = "auto"

@@ -64,7 +64,7 @@ class Builder:
         m = desc.material
         components = [Mesh(handle), Parent(parent), Source(desc.pos),
                       Material(tuple(m.diffuse), tuple(m.ambient), tuple(m.specular),
-                               tuple(m.emissive), float(m.shininess))]
+                               tuple(m.emissive), float(m.shininess), bool(m.given))]
         if desc.name:
             components.append(Name(desc.name))
         if desc.texture is not None:

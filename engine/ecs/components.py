@@ -63,6 +63,7 @@ class Material:
     specular: tuple = (0.0, 0.0, 0.0)
     emissive: tuple = (0.0, 0.0, 0.0)
     shininess: float = 0.0
+    given: bool = False      # written by the scene: a scene without lights shows its diffuse
 
 
 @dataclass(slots=True)

@@ -164,6 +164,28 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
     return out
 
 
+def fills(scene, polygon: str, has_lights: bool | None = None) -> bool:
+    """Whether ``polygon`` ("auto", "fill", "line") draws the scene filled.  "auto" fills a
+    scene with lights, or with a model that has a texture or a colour of its own; only scenes
+    with none of these (the teacher's phases 1-3) are white wireframes.  ``has_lights``: when
+    the caller knows (None: asked of the scene)."""
+    if polygon != "auto":
+        return polygon == "fill"
+    if scene.has_surfaces:
+        return True
+    return bool(scene.lights()) if has_lights is None else has_lights
+
+
+def unlit_materials(materials: np.ndarray, given: np.ndarray) -> np.ndarray:
+    """The material rows (n, 13) that draw as OpenGL does with lighting off: the texture times
+    the model's diffuse colour where the scene gave one (white elsewhere), at full brightness.
+    With no lights the shading is ambient + emissive, so that colour goes in the emissive
+    slot and ambient and specular are zero -- no shader of its own, no lighting work."""
+    out = np.zeros_like(materials)
+    out[:, 9:12] = np.where(given[:, None], materials[:, 0:3], 1.0)
+    return out
+
+
 def build_frame(scene, width: int, height: int, options: RenderOptions | None = None) -> FrameData:
     """The FrameData of the scene's current state (call ``scene.update(t)`` first)."""
     options = options or RenderOptions()
@@ -171,7 +193,15 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     if "lights" not in cache:
         cache["lights"] = light_data(scene)
     lights = cache["lights"]
-    filled = options.polygon == "fill" or (options.polygon == "auto" and len(lights) > 0)
+    filled = fills(scene, options.polygon, len(lights) > 0)
+    lit = filled and len(lights) > 0
+    materials = scene.materials
+    if filled and not lit:  # kept while the model tables are the same (rebuilt: recomputed)
+        source, unlit = cache.get("unlit", (None, None))
+        if source is not scene.materials:
+            unlit = unlit_materials(scene.materials, scene.colour_given)
+            cache["unlit"] = (scene.materials, unlit)
+        materials = unlit
 
     arrays = scene.arrays
     visible = scene.visible_models()
@@ -187,7 +217,7 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         handle = int(mesh[run[0]])
         batches.append(Batch(handle, int(tex[run[0]]),
                              arrays.world[arrays.model_group[models]],
-                             scene.materials[models],
+                             materials[models],
                              arrays.model_entity[models].astype(np.uint32),
                              scene.meshes.two_sided[handle]))
 
@@ -212,6 +242,6 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
         camera_position=np.asarray(scene.camera.position, np.float64),
         lights=lights, batches=batches,
         overlays=tuple(o for o in overlays if len(o.colors)),
-        filled=filled, lit=filled, cull_back=options.cull_back, bounds=bounds,
+        filled=filled, lit=lit, cull_back=options.cull_back, bounds=bounds,
         shading=options.shading, texture_filter=options.texture_filter,
     )

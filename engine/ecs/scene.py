@@ -142,6 +142,7 @@ class Scene:
         without esper lookups."""
         entities = self.arrays.model_entity
         self.materials = np.zeros((len(entities), 13))
+        self.colour_given = np.zeros(len(entities), dtype=bool)
         self.texture_of = np.full(len(entities), -1, dtype=np.int64)
         self.name_of: dict[int, str] = {e: n.name for e, n in esper.get_component(Name)}
         index = {int(e): i for i, e in enumerate(entities)}
@@ -149,12 +150,16 @@ class Scene:
             if e in index:
                 self.materials[index[e]] = (*m.diffuse, *m.ambient, *m.specular, *m.emissive,
                                             m.shininess)
+                self.colour_given[index[e]] = m.given
         # 1e308 is a valid XML number: held where float32 (the GPU, the raster stage) and the
         # lighting's products stay finite; past a million any colour or exponent looks the same
         np.clip(self.materials, -MATERIAL_LIMIT, MATERIAL_LIMIT, out=self.materials)
         for e, tex in esper.get_component(Texture):
             if e in index:
                 self.texture_of[index[e]] = tex.handle
+        #: a model with a texture or a colour of its own: polygon "auto" fills such a scene
+        #: even without lights (it is not a phase 1-3 wireframe)
+        self.has_surfaces = bool(self.colour_given.any() or (self.texture_of >= 0).any())
 
     # ------------------------------------------------------------------ per frame
 

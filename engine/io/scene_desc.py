@@ -41,6 +41,7 @@ class MaterialDesc:
     specular: tuple = (0.0, 0.0, 0.0)
     emissive: tuple = (0.0, 0.0, 0.0)
     shininess: float = 0.0
+    given: bool = False      # the scene wrote a colour (<color>, color="#rrggbb"): shown unlit
 
 
 @dataclass(slots=True)

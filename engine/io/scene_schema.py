@@ -24,7 +24,8 @@ RGB = ("r", "g", "b")
 
 ATTRS = {
     "world": frozenset(), "lights": frozenset(), "models": frozenset(), "xmls": frozenset(),
-    "transform": frozenset(), "color": frozenset(),
+    "transform": frozenset(),
+    "color": frozenset(RGB),    # <color r g b/>: the diffuse colour, as some engines write it
     "window": frozenset({"width", "height", "axis", "time"}),
     "camera": frozenset({"type"}),
     "position": frozenset(XYZ), "lookat": frozenset(XYZ), "up": frozenset(XYZ),
@@ -35,7 +36,7 @@ ATTRS = {
     "translate": frozenset({"time", "align", *XYZ}),
     "rotate": frozenset({"angle", "time", "clockwise", *XYZ}),
     "scale": frozenset({"time", *XYZ}),
-    "model": frozenset({"file", "name"}),
+    "model": frozenset({"file", "name", "color"}),   # color="#rrggbb": the diffuse colour
     "texture": frozenset({"file"}),
     "xml": frozenset({"file"}),
     "diffuse": frozenset(RGB), "ambient": frozenset(RGB), "specular": frozenset(RGB),
@@ -50,7 +51,7 @@ CHILDREN = {
     "xmls": frozenset({"xml"}),
     "transform": frozenset({"translate", "rotate", "scale"}),
     "curve": frozenset({"point"}),
-    "models": frozenset({"model"}),
+    "models": frozenset({"model", "texture", "color"}),  # the last two: see scene_xml.models
     "model": frozenset({"texture", "color"}),
     "color": frozenset({"diffuse", "ambient", "specular", "emissive", "shininess"}),
 }

@@ -91,6 +91,8 @@ class _Reader(ViewReader):
         self.search = [Path(p) for p in (assets or [])]
         self.root_lights: list[LightDesc] = []
         self._dropped_said: set[str] = set()   # included files already warned about
+        self._loose: dict[str, tuple] = {}     # file -> (loose <texture>/<color> count, first)
+        self._loose_said: set[str] = set()
         self._stack: list[tuple[str, str]] = []      # (real path, display name) being read
         self._cache: dict[str, bytes] = {}
         self._includes = 0
@@ -208,6 +210,7 @@ class _Reader(ViewReader):
                     for n in ("lights", "camera", "window") if n in dropped]
             self.warn(doc.src.pos(root), f"included world: dropped its {', '.join(what)} (an "
                                          "included file contributes its groups only)")
+        self._said_loose_parts(doc)
         return window, camera, groups
 
     def group(self, doc: XmlDoc, el, depth: int) -> GroupDesc:
@@ -226,9 +229,7 @@ class _Reader(ViewReader):
             elif name == "transform":
                 self.transform(doc, child, steps)
             elif name == "models":
-                self.attrs(doc, child, "models")
-                group.models.extend(self.model(doc, model) for _, model in
-                                    self.children(doc, child, "models"))
+                group.models.extend(self.models(doc, child))
             else:
                 self.xmls(doc, child, group.children, depth)
         group.steps = tuple(steps)
@@ -326,25 +327,79 @@ class _Reader(ViewReader):
 
     # ------------------------------------------------------------------ models
 
+    def models(self, doc: XmlDoc, el) -> list[ModelDesc]:
+        """The models of a <models>.  A <texture> or <color> written after a self-closed
+        <model/>, as a sibling, belongs to that model (some engines' scenes are written so):
+        taken, and counted for one warning per file (:meth:`_said_loose_parts`)."""
+        self.attrs(doc, el, "models")
+        out: list[ModelDesc] = []
+        for name, child in self.children(doc, el, "models"):
+            if name == "model":
+                out.append(self.model(doc, child))
+                continue
+            last = out[-1] if out else None
+            taken = last is not None and not (last.texture if name == "texture"
+                                               else last.material.given)
+            if not taken:
+                what = "no <model> before it" if last is None else "its model has one already"
+                self.warn(doc.src.pos(child), f"<{child.tag}> in <{el.tag}> (ignored: {what})")
+                continue
+            count, first = self._loose.get(doc.name, (0, doc.src.pos(child)))
+            self._loose[doc.name] = (count + 1, first)
+            if self.strict:
+                self._said_loose_parts(doc)
+            self._model_part(doc, last, name, child)
+        return out
+
+    def _said_loose_parts(self, doc: XmlDoc) -> None:
+        """One warning per file (a file included twice is said once), with the count."""
+        count, first = self._loose.pop(doc.name, (0, None))
+        if count and doc.name not in self._dropped_said | self._loose_said:
+            self._loose_said.add(doc.name)
+            self.warn(first, f"{count} <texture>/<color> element{'s' * (count != 1)} written "
+                             "after a self-closed <model/> instead of inside it: each taken as "
+                             "that model's")
+
     def model(self, doc: XmlDoc, el) -> ModelDesc:
         a = self.attrs(doc, el, "model")
         pos = doc.src.pos(el)
         model = ModelDesc(AssetRef(self.required(doc, el, a, "file"), doc.base, pos),
                           name=a.get("name", ""), pos=pos)
-        parts = self.first_of_each(doc, el, "model")
-        if "texture" in parts:
-            tex = parts["texture"]
-            ta = self.attrs(doc, tex, "texture")
-            self.no_children(doc, tex, f"<{tex.tag}> has no children")
-            model.texture = AssetRef(self.required(doc, tex, ta, "file"), doc.base,
-                                     doc.src.pos(tex))
-        if "color" in parts:
-            model.material = self._material(doc, parts["color"])
+        if "color" in a:
+            model.material = MaterialDesc(diffuse=self._hex_colour(doc, el, a["color"]),
+                                          given=True)
+        for name, child in self.first_of_each(doc, el, "model").items():
+            self._model_part(doc, model, name, child)
         return model
 
-    def _material(self, doc: XmlDoc, el) -> MaterialDesc:
-        self.attrs(doc, el, "color")
-        material = MaterialDesc()
+    def _model_part(self, doc: XmlDoc, model: ModelDesc, name: str, el) -> None:
+        """A <texture> or <color> of ``model``."""
+        if name == "texture":
+            ta = self.attrs(doc, el, "texture")
+            self.no_children(doc, el, f"<{el.tag}> has no children")
+            model.texture = AssetRef(self.required(doc, el, ta, "file"), doc.base,
+                                     doc.src.pos(el))
+        else:
+            model.material = self._material(doc, el, model.material)
+
+    def _hex_colour(self, doc: XmlDoc, el, text: str) -> tuple:
+        digits = text.strip().lstrip("#")
+        if not text.strip().startswith("#") or len(digits) != 6 or not all(
+                c in "0123456789abcdefABCDEF" for c in digits):
+            raise self.attr_error(doc, el, "color", f"must be #rrggbb (hexadecimal), got "
+                                                    f"{quote(text)}")
+        return tuple(int(digits[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
+
+    def _material(self, doc: XmlDoc, el, start: MaterialDesc | None = None) -> MaterialDesc:
+        """A <color>: its children, and r g b on it as the diffuse colour (lowercase, no
+        <diffuse>, as some engines write it); a <diffuse> child wins over those."""
+        a = self.attrs(doc, el, "color")
+        material = MaterialDesc(given=True) if start is None else start
+        material.given = True
+        if any(k in a for k in RGB):
+            rgb = self.vec(doc, el, a, RGB, INF)
+            material.diffuse = tuple(o if v == INF else v / 255.0
+                                     for o, v in zip(material.diffuse, rgb))
         for name, child in self.first_of_each(doc, el, "color").items():
             a = self.attrs(doc, child, name)
             self.no_children(doc, child, f"<{child.tag}> has no children")

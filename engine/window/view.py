@@ -50,9 +50,10 @@ class ViewState:
         return TIME_SCALES[self.scale_index]
 
     def filled(self) -> bool:
-        """Whether models are drawn filled now (``auto`` fills scenes with lights)."""
-        o = self.options
-        return o.polygon == "fill" or (o.polygon == "auto" and bool(self.scene.lights()))
+        """Whether models are drawn filled now (``auto``: see engine.ecs.frame.fills)."""
+        from engine.ecs.frame import fills
+
+        return fills(self.scene, self.options.polygon)
 
     def select(self, entity: int | None) -> None:
         """Select an entity (from a pick or the panel's list); None clears the selection."""

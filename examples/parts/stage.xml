@@ -1,6 +1,7 @@
 <!-- The stage that light_point.xml, light_directional.xml and light_spot.xml light: a floor and
-     three balls of different materials.  They include it with <group file="lights_stage.xml"/>
-     and add one light each.  Viewed on its own it has no lights, so it is a wireframe.
+     three balls of different materials.  They include it with <group file="parts/stage.xml"/>
+     and add their camera and one light each: an included file contributes its groups only, so
+     this one has none of those.  Its paths are relative to this folder.
 
      Materials (XML colours 0-255; a pixel is ambient + emissive + diffuse * N.L + specular):
        floor    pale diffuse, no ambient: black wherever no light reaches it
@@ -8,18 +9,11 @@
        shiny    blue diffuse with a white specular highlight (shininess 64)
        glowing  dark diffuse with a green emissive colour: lit or not, it glows -->
 <world>
-    <window width="640" height="480" />
-    <camera>
-        <position x="0" y="3.4" z="5.8" />
-        <lookAt x="0" y="0.2" z="0.5" />
-        <up x="0" y="1" z="0" />
-        <projection fov="50" near="1" far="100" />
-    </camera>
     <group>
         <group>
             <transform> <scale x="6" y="1" z="4" /> </transform>
             <models>
-                <model file="models/plane_1_1.3d" name="floor">
+                <model file="../models/plane_1_1.3d" name="floor">
                     <color>
                         <diffuse R="230" G="220" B="190" />
                         <ambient R="0" G="0" B="0" />
@@ -30,7 +24,7 @@
         <group>
             <transform> <translate x="-1.8" y="0.6" z="0" /> <scale x="0.6" y="0.6" z="0.6" /> </transform>
             <models>
-                <model file="models/sphere_1_32_16.3d" name="matte">
+                <model file="../models/sphere_1_32_16.3d" name="matte">
                     <color>
                         <diffuse R="210" G="45" B="40" />
                         <ambient R="30" G="6" B="6" />
@@ -43,7 +37,7 @@
         <group>
             <transform> <translate x="0" y="0.6" z="0" /> <scale x="0.6" y="0.6" z="0.6" /> </transform>
             <models>
-                <model file="models/sphere_1_32_16.3d" name="shiny">
+                <model file="../models/sphere_1_32_16.3d" name="shiny">
                     <color>
                         <diffuse R="30" G="70" B="200" />
                         <ambient R="4" G="10" B="30" />
@@ -56,7 +50,7 @@
         <group>
             <transform> <translate x="1.8" y="0.6" z="0" /> <scale x="0.6" y="0.6" z="0.6" /> </transform>
             <models>
-                <model file="models/sphere_1_32_16.3d" name="glowing">
+                <model file="../models/sphere_1_32_16.3d" name="glowing">
                     <color>
                         <diffuse R="60" G="60" B="60" />
                         <ambient R="0" G="0" B="0" />
