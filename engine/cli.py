@@ -79,7 +79,8 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
             + (f" direction {_vec(light.direction)}" if light.kind != "point" else "")
             + (f" cutoff {light.cutoff_deg:g}" if light.kind == "spot" else "")
             for light in lights),
-        f"entities: {len(arrays.entity)} groups, {scene.total_models} models, {len(lights)} lights",
+        f"entities: {len(arrays.entity)} groups, {scene.total_models} models{_skipped(scene)}, "
+        f"{len(lights)} lights",
         f"meshes: {len(scene.meshes)} files, {distinct} distinct triangles, {triangles} "
         f"triangles drawn when everything is visible",
         f"textures: {len(scene.textures)}",
@@ -104,9 +105,15 @@ def cmd_info(args) -> int:
 
 def cmd_validate(args) -> int:
     scene, _, warnings = _load(args)
-    print(f"{printable(str(args.scene))}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models, "
-          f"{len(warnings)} warnings)")
+    print(f"{printable(str(args.scene))}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models"
+          f"{_skipped(scene)}, {len(warnings)} warnings)")
     return 0
+
+
+def _skipped(scene) -> str:
+    """", N skipped (file missing)" when models were left out, else ""."""
+    n = scene.skipped_models
+    return f", {n} model{'s' * (n != 1)} skipped (file missing)" if n else ""
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -180,7 +187,8 @@ def cmd_render(args) -> int:
     image = used.read_color()
     save_image(image, args.output)
     print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
-          f"{scene.drawn_models}/{scene.total_models} models drawn ({used.name} backend)")
+          f"{scene.drawn_models}/{scene.total_models} models drawn{_skipped(scene)} "
+          f"({used.name} backend)")
     return 0
 
 

@@ -53,13 +53,27 @@ def _scene_file(tmp_path, body: str, model: bool = True) -> str:
     return str(path)
 
 
-def test_missing_model_names_the_element_and_the_paths_tried(tmp_path):
-    path = _scene_file(tmp_path, "<group><models>\n<model file='nope.3d'/></models></group>")
+def test_missing_model_is_a_warning_the_model_skipped_and_an_error_when_strict(tmp_path, caplog,
+                                                                               capsys):
+    """As a missing texture: the scene loads without the model, the warning names the element
+    and the paths tried (once per file, however many models use it), the summary counts it."""
+    from engine.cli import main as engine_main
+
+    path = _scene_file(tmp_path, "<group><models>\n<model file='nope.3d'/><model file='ball.3d'/>"
+                                 "<model file='nope.3d'/></models></group>")
+    scene = load_scene(path, assets=[tmp_path / "extra"])
+    assert scene.total_models == 1 and scene.skipped_models == 2
+    said = [r.getMessage() for r in caplog.records if "nope.3d" in r.getMessage()]
+    assert len(said) == 1 and said[0].startswith(f"{path}:2:1: file 'nope.3d' not found (tried: ")
+    assert str(tmp_path / "nope.3d") in said[0] and str(tmp_path / "extra" / "nope.3d") in said[0]
+    assert said[0].endswith("; the model is skipped")
     with pytest.raises(FormatError) as info:
-        load_scene(path, assets=[tmp_path / "extra"])
-    message = str(info.value)
-    assert message.startswith(f"{path}:2:1:") and "nope.3d" in message
-    assert str(tmp_path / "nope.3d") in message and str(tmp_path / "extra" / "nope.3d") in message
+        load_scene(path, assets=[tmp_path / "extra"], strict=True)
+    assert str(info.value).startswith(f"{path}:2:1: file 'nope.3d' not found")
+    assert engine_main(["render", path, "-o", str(tmp_path / "o.png"), "--backend", "soft"]) == 0
+    assert "1/1 models drawn, 2 models skipped (file missing) (soft backend)" in \
+        capsys.readouterr().out
+    assert engine_main(["validate", path, "--strict"]) == 2
 
 
 def test_search_folders_find_assets(tmp_path):

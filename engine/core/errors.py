@@ -46,6 +46,11 @@ class FormatError(EngineError):
     """A file does not follow its format (a model, a patch, a scene)."""
 
 
+class MissingFileError(FormatError):
+    """A file a scene names is not there (in any folder looked in): for a model or a texture a
+    warning and a fallback, not the end of the load (an error under --strict)."""
+
+
 class UsageError(EngineError):
     """A command line or an API call has wrong arguments."""
 

@@ -16,6 +16,7 @@ from engine.core.camera import camera_problem
 from engine.ecs.components import (
     Camera, Group, Light, Material, Mesh, Name, Parent, Player, Source, Texture, Transform,
 )
+from engine.core.errors import MissingFileError
 from engine.ecs.stores import MeshStore, TextureStore
 from engine.io.assets import AssetCache
 from engine.io.scene_desc import CameraDesc, GroupDesc, SceneDesc
@@ -28,6 +29,9 @@ class Builder:
 
     def __init__(self, assets: AssetCache, meshes: MeshStore, textures: TextureStore):
         self.assets, self.meshes, self.textures = assets, meshes, textures
+        #: models left out because their file is missing (each said once per file)
+        self.skipped_models = 0
+        self._missing_said: set[str] = set()
         self._mesh_handles: dict[str, int] = {}
         self._texture_handles: dict[str, int] = {}
 
@@ -56,8 +60,17 @@ class Builder:
             self.group(child, entity)
         return entity
 
-    def model(self, desc, parent: int) -> int:
-        key, mesh = self.assets.mesh(desc.file)
+    def model(self, desc, parent: int) -> int | None:
+        """The model's entity, or None when its file is missing: a warning (an error with
+        --strict) and the model is skipped, as a missing texture falls back."""
+        try:
+            key, mesh = self.assets.mesh(desc.file)
+        except MissingFileError as exc:
+            self.skipped_models += 1
+            if desc.file.path not in self._missing_said:
+                self._missing_said.add(desc.file.path)
+                log.warning("%s; the model is skipped", exc)
+            return None
         handle = self._mesh_handles.get(key)
         if handle is None:
             handle = self._mesh_handles[key] = self.meshes.add(mesh, key)

@@ -72,6 +72,8 @@ class Scene:
         with self.active():
             builder = Builder(cache, self.meshes, self.textures)
             player = builder.scene(desc)
+            #: models whose file is missing: warned about and left out
+            self.skipped_models = builder.skipped_models
             self._rebuild()
             self._camera = camera_component(desc.camera, player, self.bounds())
             self.camera_entity = esper.create_entity(self._camera)

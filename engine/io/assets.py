@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.core.errors import EngineError, FormatError
+from engine.core.errors import EngineError, FormatError, MissingFileError
 from engine.io.inputs import describe_kind as _kind
 from engine.io.inputs import open_input
 from engine.io.obj_read import read_obj
@@ -45,7 +45,7 @@ def resolve(ref: AssetRef, search: list[Path]) -> Path:
     if found:
         raise FormatError(f"file '{ref.path}' cannot be read ({'; '.join(found)}; tried: "
                           f"{shown})", ref.pos)
-    raise FormatError(f"file '{ref.path}' not found (tried: {shown})", ref.pos)
+    raise MissingFileError(f"file '{ref.path}' not found (tried: {shown})", ref.pos)
 
 
 #: Largest texture side kept.  Larger images are downscaled (keeping their aspect ratio, with an
