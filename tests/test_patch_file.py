@@ -56,3 +56,44 @@ def test_errors_name_the_line(text, where, what):
 def test_missing_file(tmp_path):
     with pytest.raises(FormatError, match="cannot read patch file"):
         read_patch(tmp_path / "none.patch")
+
+
+def test_trailing_comments_after_the_values(caplog):
+    text = (f"1 // one patch\n{IDX}  // the first patch\n16 # points\n"
+            + "\n".join(f"{line}  // p{i}" for i, line in enumerate(POINTS.split("\n"))) + "\n")
+    assert parse_patch(text, "p.patch").count == 1
+    assert not caplog.records
+
+
+@pytest.mark.parametrize("declared_patches, declared_points", [(3, 16), (1, 20), (0, 10)])
+def test_a_count_that_disagrees_with_the_rows_is_a_warning_and_the_rows_are_used(
+        caplog, declared_patches, declared_points):
+    """Two patches and 16 points written; the counts above say otherwise."""
+    second = ", ".join(str(15 - i) for i in range(16))
+    text = f"{declared_patches}\n{IDX}\n{second}\n{declared_points}\n{POINTS}\n"
+    if declared_points > 16:
+        with pytest.raises(FormatError, match="file ends early: expected 20 control points, "
+                                              "got 16"):
+            parse_patch(text, "p.patch")
+        return
+    ps = parse_patch(text, "p.patch")
+    assert ps.count == 2 and np.allclose(ps.control[1, 0, 0], [3, 3, 0])
+    said = [r.getMessage() for r in caplog.records]
+    assert said[0] == f"p.patch:1: declares {declared_patches} patches but 2 follow; using the 2 there"
+    if declared_points != 16:
+        assert said[1] == (f"p.patch:4: declares {declared_points} control points but 16 follow; "
+                           "using the 16 there")
+
+
+@pytest.mark.parametrize("line, message", [
+    ("0, 1, 2, 3, 4, five, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15",
+     "expected 16 comma-separated control point indices: value 6 is 'five', not an integer"),
+    ("0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23",
+     "expected 16 comma-separated control point indices, got 24 values"),
+])
+def test_an_error_shows_the_value_that_failed_not_a_cut_line(line, message):
+    text = f"2\n{IDX}\n{line}\n16\n{POINTS}\n"
+    assert _error(text) == f"p.patch:3: {message}"
+    long_point = "1.5, 2.5, 3.5e0x" + "0" * 80
+    assert _error(f"1\n{IDX}\n16\n{long_point}\n").endswith(
+        "expected a point 'x, y, z': value 3 is '3.5e0x" + "0" * 34 + "', not a number")

@@ -9,20 +9,25 @@
     x, y, z                 M lines
     (only blank lines may follow)
 
-Whitespace around numbers and a trailing comma are tolerated; blank lines and ``#`` comments
-between sections are skipped.  Unlike the original, indices are range-checked.  Every error is a
+Whitespace around numbers and a trailing comma are tolerated; blank lines, ``#`` and ``//``
+comments (whole lines, or after a line's values) are skipped; a declared count that disagrees
+with the rows that follow is a warning (the rows there are used).  Unlike the original, indices are range-checked.  Every error is a
 :class:`FormatError` with file:line.
 """
 
 from __future__ import annotations
 
+import logging
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from engine.core.errors import FormatError, SourcePos
 from engine.io.inputs import open_input, read_at_most
+
+log = logging.getLogger("engine.io")
 
 #: Refuse absurd counts before allocating anything (the teapot has 32 patches, 290 points).
 MAX_PATCHES = 1_000_000
@@ -61,27 +66,55 @@ def read_patch(path: str | os.PathLike) -> PatchSet:
 
 
 def parse_patch(text: str, name: str = "<string>") -> PatchSet:
-    """Parse ``.patch`` text.  Raises FormatError."""
-    lines = [
-        (n, line.strip())
-        for n, line in enumerate(text.split("\n"), start=1)
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
+    """Parse ``.patch`` text.  Raises FormatError.
+
+    Tolerant where files written by hand are: a comment after the values of a line (``// ...``
+    or ``# ...``) is dropped, and a declared patch or point count that disagrees with the rows
+    that follow is a warning -- the rows there are used, as long as the indices stay within the
+    points.  The rows are told apart by their shape: 16 indices, one count, 3 coordinates."""
+    lines = []
+    for n, line in enumerate(text.split("\n"), start=1):
+        content = _COMMENT.split(line, 1)[0].strip()
+        if content:
+            lines.append((n, content))
     cursor = _Cursor(lines, name)
     n_patches = cursor.count("the number of patches", MAX_PATCHES)
-    index_rows = [cursor.row(16, int, "16 comma-separated control point indices")
-                  for _ in range(n_patches)]
+    index_rows = []
+    while cursor.position < len(lines) and (len(index_rows) < n_patches
+                                             or cursor.fields_ahead() == 16):
+        if len(index_rows) >= n_patches or cursor.fields_ahead() != 1:
+            index_rows.append(cursor.row(16, int, "16 comma-separated control point indices"))
+        else:
+            break  # fewer index rows than declared: the point count is here
+        if len(index_rows) > MAX_PATCHES:
+            cursor.fail(f"more than {MAX_PATCHES} patches")
+    patch_line = lines[0][0]
     n_points = cursor.count("the number of control points", MAX_POINTS)
-    points = np.array([cursor.row(3, float, "a point 'x, y, z'") for _ in range(n_points)],
-                      dtype=np.float64).reshape(-1, 3)
+    point_line = lines[cursor.position - 1][0]
+    points, first_point = [], cursor.position
+    while cursor.position < len(lines):
+        if len(points) >= n_points and cursor.fields_ahead() != 3:
+            line, content = lines[cursor.position]
+            raise FormatError(f"unexpected content after the last control point: "
+                              f"'{content[:40]}'", SourcePos(name, line))
+        points.append(cursor.row(3, float, "a point 'x, y, z'"))
+        if len(points) > MAX_POINTS:
+            cursor.fail(f"more than {MAX_POINTS} control points")
+    if len(points) < n_points:
+        last = lines[-1][0] if lines else 0
+        raise FormatError(f"file ends early: expected {n_points} control points, got "
+                          f"{len(points)}", SourcePos(name, last))
+    for declared, found, line, what in ((n_patches, len(index_rows), patch_line, "patches"),
+                                        (n_points, len(points), point_line, "control points")):
+        if declared != found:
+            log.warning("%s: declares %d %s but %d follow; using the %d there", SourcePos(
+                name, line), declared, what, found, found)
+    points = np.array(points, dtype=np.float64).reshape(-1, 3)
     if not np.isfinite(points).all():
         bad = int(np.argmin(np.isfinite(points).all(axis=1)))
         raise FormatError("control point has a non-finite coordinate",
-                          SourcePos(name, cursor.line_of_point(bad, n_patches)))
-    if cursor.position < len(lines):
-        line, content = lines[cursor.position]
-        raise FormatError(f"unexpected content after the last control point: '{content[:40]}'",
-                          SourcePos(name, line))
+                          SourcePos(name, lines[first_point + bad][0]))
+    n_points = len(points)
     try:
         idx = np.array(index_rows, dtype=np.int64).reshape(-1, 16)
         bad = (idx < 0) | (idx >= n_points)
@@ -95,11 +128,28 @@ def parse_patch(text: str, name: str = "<string>") -> PatchSet:
     return PatchSet(points[idx].reshape(-1, 4, 4, 3))
 
 
+#: Where a trailing comment starts: ``//`` or ``#`` (no number contains either).
+_COMMENT = re.compile(r"//|#")
+
+
 class _Cursor:
     """Walks the non-blank lines, raising FormatError with the line number on bad content."""
 
     def __init__(self, lines, name):
         self.lines, self.name, self.position = lines, name, 0
+
+    def fail(self, message: str):
+        line = self.lines[min(self.position, len(self.lines) - 1)][0] if self.lines else 0
+        raise FormatError(message, SourcePos(self.name, line))
+
+    def fields_ahead(self) -> int:
+        """How many comma-separated values the next line holds (0 at the end)."""
+        if self.position >= len(self.lines):
+            return 0
+        fields = [f for f in self.lines[self.position][1].split(",")]
+        if len(fields) > 1 and not fields[-1].strip():
+            fields.pop()  # a trailing comma
+        return len(fields)
 
     def _next(self, expected: str):
         if self.position >= len(self.lines):
@@ -124,16 +174,17 @@ class _Cursor:
     def row(self, width: int, kind, expected: str):
         line, content = self._next(expected)
         fields = [f.strip() for f in content.split(",")]
-        if fields and fields[-1] == "":
+        if len(fields) > 1 and fields[-1] == "":
             fields.pop()  # a trailing comma
-        try:
-            values = [kind(f) for f in fields]
-        except ValueError:
-            values = None
-        if values is None or len(values) != width:
-            raise FormatError(f"expected {expected}, got '{content[:60]}'",
-                              SourcePos(self.name, line))
+        if len(fields) != width:
+            raise FormatError(f"expected {expected}, got {len(fields)} value"
+                              f"{'s' * (len(fields) != 1)}", SourcePos(self.name, line))
+        values = []
+        for number, field in enumerate(fields, start=1):
+            try:
+                values.append(kind(field))
+            except ValueError:
+                what = "an integer" if kind is int else "a number"
+                raise FormatError(f"expected {expected}: value {number} is "
+                                  f"'{field[:40]}', not {what}", SourcePos(self.name, line)) from None
         return values
-
-    def line_of_point(self, point: int, n_patches: int) -> int:
-        return self.lines[n_patches + 2 + point][0]
