@@ -124,9 +124,20 @@ def test_vertices_without_normals_get_smooth_ones_and_no_nan():
     assert np.allclose(np.linalg.norm(m.normals, axis=1), 1.0)
 
 
-def test_position_only_model_has_no_normals_or_texcoords():
-    m = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-    assert m.normals is None and m.texcoords is None
+def test_a_model_without_normals_gets_smooth_area_weighted_ones():
+    """No vn at all (the original's bunny, cow, homer): every vertex gets the area-weighted mean
+    of its faces' normals (SEED_FEATURES E21), so the model is lit; still no texcoords."""
+    m = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n"
+                  "f 2 3 4\nv 9 9 9\n")
+    assert m.texcoords is None and np.isfinite(m.normals).all()
+    by_position = {tuple(p): n for p, n in zip(m.positions, m.normals)}
+    # The origin touches three unit right triangles facing -X, -Y, -Z: their mean direction.
+    assert np.allclose(by_position[(0.0, 0.0, 0.0)], -np.ones(3) / np.sqrt(3))
+    # (1, 0, 0): the -Y and -Z faces (area 1/2 each) and the slanted face (area sqrt(3)/2).
+    expected = np.array([0.0, -0.5, -0.5]) + np.sqrt(3) / 2 * np.ones(3) / np.sqrt(3)
+    assert np.allclose(by_position[(1.0, 0.0, 0.0)], expected / np.linalg.norm(expected))
+    flat = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 1\n")
+    assert np.allclose(flat.normals, [0, 0, 1])
 
 
 def test_unknown_statements_warn_once(caplog):

@@ -15,8 +15,9 @@ Accepted (a superset of what the original engine read, so real-world OBJ files l
 OBJ indexes positions, texcoords and normals separately; GPUs want one index per vertex.  So each
 distinct (position, texcoord, normal) triple becomes one vertex, ordered by position index (a file
 written by :mod:`engine.io.obj_write` comes back in its own order).  Vertices without a normal get
-an area-weighted smooth normal from the faces sharing their position; a file with no texcoords or no
-normals at all gives ``texcoords``/``normals`` = None.
+an area-weighted smooth normal from the faces sharing their position -- every vertex of a file
+with no normals at all (the original did the same, so such models are lit); a file with no
+texcoords gives ``texcoords`` = None.
 
 Every error is a :class:`FormatError` naming ``file:line`` and what was expected.
 
@@ -300,14 +301,14 @@ def _assemble(corners: np.ndarray, counts: np.ndarray, arrays) -> MeshData:
     texcoords = None
     if (t >= 0).any():
         texcoords = np.where((t >= 0)[:, None], arrays["vt"][np.maximum(t, 0)], 0.0)
-    normals = None
     if (n >= 0).any():
-        given, ok = normalize(arrays["vn"][np.maximum(n, 0)])
+        normals, ok = normalize(arrays["vn"][np.maximum(n, 0)])
         ok &= n >= 0
-        if not ok.all():  # missing or zero-length normals: smooth normals by position index
-            smooth = vertex_normals(arrays["v"], triples[:, 0][triangles])
-            given[~ok] = smooth[triples[~ok, 0]]
-        normals = given
+    else:  # no normals at all: smooth ones, as the original did (SEED_FEATURES E21), so it is lit
+        normals, ok = np.zeros((len(triples), 3)), np.zeros(len(triples), dtype=bool)
+    if not ok.all():  # missing or zero-length normals: smooth normals by position index
+        smooth = vertex_normals(arrays["v"], triples[:, 0][triangles])
+        normals[~ok] = smooth[triples[~ok, 0]]
     return MeshData(positions, triangles, normals=normals, texcoords=texcoords)
 
 
