@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from engine.io.budget import MODEL_KEPT_PER_BYTE, MODEL_PARSE_PER_BYTE, TEXTURE_BACKEND_PER_PIXEL
+from engine.io.budget import MODEL_KEPT_PER_BYTE, TEXTURE_BACKEND_PER_PIXEL, parse_bytes
 from engine.io.budget import TEXTURE_DECODED_PER_PIXEL
 from engine.render.offscreen import BYTES_PER_PIXEL
 
@@ -62,9 +62,9 @@ def main() -> int:
     for backend in ("soft", "gl"):
         zero = peak(folder, base, backend)
         loading = (peak(folder, model, backend) - zero) / file_bytes
+        parse = parse_bytes(file_bytes) / file_bytes  # the reader that reads this file
         print(f"| loading a model, bytes per file byte | {backend} | {loading:.1f} | "
-              f"{MODEL_PARSE_PER_BYTE + MODEL_KEPT_PER_BYTE} (parse {MODEL_PARSE_PER_BYTE}, "
-              f"kept {MODEL_KEPT_PER_BYTE}) |")
+              f"{parse + MODEL_KEPT_PER_BYTE:g} (parse {parse:g}, kept {MODEL_KEPT_PER_BYTE}) |")
         texture = (peak(folder, textured, backend) - zero) / side**2
         print(f"| a texture, bytes per pixel | {backend} | {texture:.1f} | "
               f"{TEXTURE_DECODED_PER_PIXEL + TEXTURE_BACKEND_PER_PIXEL[backend]} |")

@@ -380,11 +380,15 @@ def test_textures_over_the_budget_are_refused_before_they_are_decoded(six_8k_tex
 
 
 def test_a_model_whose_parsing_is_over_the_budget_is_refused_unread(tmp_path, capsys):
+    from engine.io.budget import MODEL_KEPT_PER_BYTE, parse_bytes
+
+    size = 900 * 2**20  # sparse; under the reader's 1 GiB cap, over the budget once parsed
     with open(tmp_path / "big.3d", "wb") as handle:
-        handle.truncate(300 * 2**20)  # sparse: parsing 300 MiB would peak near 6 GiB
+        handle.truncate(size)
     (tmp_path / "s.xml").write_text("<world><group><models><model file='big.3d'/></models>"
                                     "</group></world>")
     start = time.perf_counter()
     code, _, err = engine(capsys, "validate", tmp_path / "s.xml")
-    assert code == 2 and "loading would need about 7.0 GiB" in error_line(err)
-    assert "1 model of 300 MiB" in error_line(err) and time.perf_counter() - start < 5
+    need = (parse_bytes(size) + size * MODEL_KEPT_PER_BYTE) / 2**30  # by the reader it needs
+    assert code == 2 and f"loading would need about {need:.1f} GiB" in error_line(err)
+    assert "1 model of 900 MiB" in error_line(err) and time.perf_counter() - start < 5

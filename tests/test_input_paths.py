@@ -162,8 +162,9 @@ def test_engine_number_arguments_refuse_what_python_would_half_take(argv, capsys
 
 @pytest.fixture(scope="module")
 def big_scene(tmp_path_factory):
-    """A scene that takes seconds to load and to draw: time for a Ctrl-C to land in the work."""
-    return lit_ball_scene(tmp_path_factory.mktemp("big"), 400, (256, 256))
+    """A scene that takes seconds to load and to draw: time for a Ctrl-C to land in the work
+    (eight files, each read: one loads in well under a second with the compiled scanner)."""
+    return lit_ball_scene(tmp_path_factory.mktemp("big"), 400, (256, 256), copies=8)
 
 
 @pytest.mark.parametrize("argv", [["info"], ["validate"], ["render", "-o", "anim.gif", "--frames",
@@ -194,8 +195,11 @@ def test_a_30_gb_sparse_model_is_refused_before_it_is_read(folder):
         handle.truncate(30 * 2**30)  # sparse: no disk used, 30 GiB to read
     (folder / "s.xml").write_text(scene_with("huge.3d"))
     # the scene's memory budget refuses it first; the reader's own cap holds for direct reads
+    from engine.io.budget import MODEL_KEPT_PER_BYTE, parse_bytes
+
+    need = (parse_bytes(30 * 2**30) + 30 * 2**30 * MODEL_KEPT_PER_BYTE) / 2**30  # by the reader
     one_error_line(run("engine.cli", "validate", "s.xml", cwd=folder),
-                   "loading would need about 720.0 GiB", "1 model of 30,720 MiB")
+                   f"loading would need about {need:.1f} GiB", "1 model of 30,720 MiB")
     from engine.core.errors import FormatError
     from engine.io import read_obj
 

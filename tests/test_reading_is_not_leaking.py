@@ -62,7 +62,7 @@ def test_no_control_character_reaches_the_terminal(tmp_path):
     assert done.returncode == 2
     assert "a\\x1b[2Jb\\u202e\\x85.xml" in done.stderr
     done = validate(tmp_path, model_scene("x&#x202E;y&#x9b;.3d"))  # RLO, and C1's CSI
-    assert done.returncode == 2
-    assert "x\\u202ey\\x9b.3d" in done.stderr
+    assert done.returncode == 0  # a missing model: a warning, the model skipped
+    assert "file 'x\\u202ey\\x9b.3d' not found" in done.stderr
     for stream in (done.stderr, done.stdout):
         assert not any(c in stream for c in "\x1b\u202e\x9b")

@@ -53,3 +53,30 @@ def test_each_side_shows_its_own_layer_with_culling_on_or_off(tmp_path, name):
     for (backend, cull), image in images.items():
         assert metrics.mae(image, images[backend, True]) <= 0.05, (backend, cull)
         assert metrics.mae(image, lit) <= 1.0, (backend, cull)
+
+
+def test_position_ids_are_equal_exactly_for_equal_positions():
+    from engine.core.mesh import position_ids
+
+    rng = np.random.default_rng(3)
+    p = rng.integers(-3, 4, (5000, 3)).astype(float)  # a small lattice: many repeats
+    ids = position_ids(p)
+    same = np.unique(p, axis=0, return_inverse=True)[1].reshape(-1)
+    # the same partition of the rows as the exact row-wise unique
+    assert len(np.unique(ids)) == len(np.unique(same))
+    assert np.array_equal(np.unique(np.stack([ids, same], 1), axis=0)[:, 0],
+                          np.unique(ids))
+    assert position_ids(np.array([[0.0, -0.0, 1.0], [-0.0, 0.0, 1.0]]))[0] == \
+        position_ids(np.array([[0.0, -0.0, 1.0], [-0.0, 0.0, 1.0]]))[1]
+    huge = np.array([[1e308, 1e308, 1e308], [1e308, 1e308, 1e308], [1.0, 2.0, 3.0]])
+    ids = position_ids(huge)  # the key overflows: the exact path decides
+    assert ids[0] == ids[1] != ids[2]
+
+
+def test_a_mesh_with_some_twins_but_not_all_is_not_two_sided():
+    from engine.core.mesh import MeshData, is_two_sided
+
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], dtype=float)
+    both = np.array([[0, 1, 2], [0, 2, 1], [1, 3, 2], [1, 2, 3]])
+    assert is_two_sided(MeshData(p, both))
+    assert not is_two_sided(MeshData(p, np.array([[0, 1, 2], [0, 2, 1], [1, 3, 2], [3, 2, 1]])))

@@ -12,6 +12,8 @@ from engine.core.transforms import max_axis_scale, transform_points
 #: Iterations of the Badoiu-Clarkson refinement (error of the radius ~ r / sqrt(iterations)
 #: at worst; in practice within 1 % of the minimum after a few dozen).
 REFINE_ITERATIONS = 64
+#: Above this many points the refinement steers by a sample (see bounding_sphere).
+REFINE_SAMPLE = 16384
 
 
 def _radius(points: np.ndarray, center: np.ndarray) -> float:
@@ -26,14 +28,27 @@ def bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
     farthest point with a shrinking step) started from the box centre; the smallest wins.  The
     radius is always the exact maximum distance from the chosen centre, so the sphere encloses
     every point.  An empty set gives centre 0 and radius -1 ("empty").
+
+    Past REFINE_SAMPLE points the iteration steers by an evenly strided sample plus the points
+    farthest from the box centre and the extremes along each axis (what the farthest point
+    usually is): 64 passes over a million points took 2 s.  Only where the centre lands can
+    change; the radius is still measured over every point.
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(p) == 0:
         return np.zeros(3), -1.0
-    candidates = [p.mean(axis=0), (p.min(axis=0) + p.max(axis=0)) / 2]
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    candidates = [p.mean(axis=0), (lo + hi) / 2]
     c = candidates[1].copy()
+    steer = p
+    if len(p) > REFINE_SAMPLE:
+        d2 = ((p - c) ** 2).sum(axis=1)
+        far = np.argpartition(d2, len(p) - REFINE_SAMPLE // 4)[len(p) - REFINE_SAMPLE // 4:]
+        extremes = np.concatenate([p.argmin(axis=0), p.argmax(axis=0)])
+        stride = np.arange(0, len(p), len(p) // (REFINE_SAMPLE // 2) + 1)
+        steer = p[np.unique(np.concatenate([far, extremes, stride]))]
     for i in range(1, REFINE_ITERATIONS + 1):
-        far = p[np.argmax(((p - c) ** 2).sum(axis=1))]
+        far = steer[np.argmax(((steer - c) ** 2).sum(axis=1))]
         c += (far - c) / (i + 1)
     candidates.append(c)
     radii = [_radius(p, c) for c in candidates]

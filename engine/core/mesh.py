@@ -93,16 +93,50 @@ def is_two_sided(mesh: MeshData) -> bool:
     faces its own side, and drawing both at the same depth z-fights into stripes."""
     if mesh.triangle_count == 0 or mesh.triangle_count % 2:
         return False
-    _, same = np.unique(mesh.positions, axis=0, return_inverse=True)
-    tri = same.reshape(-1)[mesh.indices]
+    tri = position_ids(mesh.positions)[mesh.indices]
+    for probe in (0, len(tri) // 2):  # most meshes fail here, before any filtering or sorting
+        a, b, c = tri[probe]  # its twin runs (a, c, b), starting at any corner
+        if a == b or b == c or a == c:
+            continue
+        twin = ((tri[:, 0] == a) & (tri[:, 1] == c) & (tri[:, 2] == b)) | \
+               ((tri[:, 0] == c) & (tri[:, 1] == b) & (tri[:, 2] == a)) | \
+               ((tri[:, 0] == b) & (tri[:, 1] == a) & (tri[:, 2] == c))
+        if not twin.any():
+            return False
     tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])]
     if len(tri) == 0 or len(tri) % 2:
         return False
+
     def canonical(t):  # the same triangle, whichever corner it starts at
         turn = np.argmin(t, axis=1)
         rows = np.arange(len(t))[:, None]
         return t[rows, (turn[:, None] + np.arange(3)) % 3]
+
     ahead = canonical(tri)
+    if tri.max() < 2**21:  # one int64 key per triangle: a plain sort instead of a lexsort
+        pack = lambda k: (k[:, 0] << 42) | (k[:, 1] << 21) | k[:, 2]  # noqa: E731
+        return bool(np.array_equal(np.sort(pack(ahead)), np.sort(pack(canonical(tri[:, ::-1])))))
     behind = canonical(tri[:, ::-1])
     order = lambda k: k[np.lexsort(k.T[::-1])]  # noqa: E731
     return bool(np.array_equal(order(ahead), order(behind)))
+
+
+#: A fixed direction with unrelated components: equal positions have equal keys along it.
+_KEY_DIRECTION = np.array([0.5772156649015329, 0.6931471805599453, 0.3010299956639812])
+
+
+def position_ids(positions: np.ndarray) -> np.ndarray:
+    """An id per row of ``positions`` (N, 3), equal exactly for equal positions (-0 = 0).
+
+    Sorting one float key per row (its dot product with a fixed direction) is many times faster
+    than ``np.unique(axis=0)``; rows whose keys collide without being equal (possible, never
+    seen) are found by comparing each row with its key's representative, and then the exact
+    row-wise unique decides."""
+    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3) + 0.0  # -0 -> 0
+    with np.errstate(invalid="ignore", over="ignore"):
+        key = p @ _KEY_DIRECTION
+    if np.isfinite(key).all():
+        _, first, ids = np.unique(key, return_index=True, return_inverse=True)
+        if np.array_equal(p[first[ids]], p):
+            return ids.reshape(-1)
+    return np.unique(p, axis=0, return_inverse=True)[1].reshape(-1)

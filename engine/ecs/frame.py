@@ -206,6 +206,8 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     arrays = scene.arrays
     visible = scene.visible_models()
     mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
+    if options.lod:
+        scene.meshes.build_lods()  # the first frame that may use them (then nothing to do)
     if options.lod and scene.meshes.lods:
         mesh = choose_lods(scene, visible, mesh, height)
     order = np.lexsort((tex, mesh))

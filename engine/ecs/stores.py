@@ -23,7 +23,11 @@ LOD_MIN_TRIANGLES = 256
 class MeshStore:
     """Meshes by handle.  ``lods[h]`` lists the coarser levels of mesh h as (handle, error)
     pairs, finest first (engine.core.simplify); the levels are meshes of the store too, so a
-    backend uploads them like any other."""
+    backend uploads them like any other.
+
+    Levels are built when first needed (:meth:`build_lods`: before a backend uploads the
+    meshes or a frame chooses levels), not at load: ``engine validate`` or ``info`` of a scene
+    with a 2-million-triangle model never pays for them."""
 
     meshes: list[MeshData] = field(default_factory=list)
     names: list[str] = field(default_factory=list)
@@ -33,17 +37,30 @@ class MeshStore:
     two_sided: list[bool] = field(default_factory=list)
     _centers: list[np.ndarray] = field(default_factory=list)
     _radii: list[float] = field(default_factory=list)
+    #: handles whose levels are still to be built (build_lods)
+    _pending: list[int] = field(default_factory=list)
 
     def add(self, mesh: MeshData, name: str, with_lods: bool = True) -> int:
-        center, radius = bounding_sphere(mesh.positions[np.unique(mesh.indices)]
+        used = np.zeros(mesh.vertex_count, dtype=bool)
+        used[mesh.indices.ravel()] = True   # the vertices faces use (no sort, as unique did)
+        center, radius = bounding_sphere(mesh.positions[used]
                                          if mesh.triangle_count else mesh.positions)
         sided = is_two_sided(mesh)
         handle = self._append(mesh, name, center, radius, sided)
         if with_lods and mesh.triangle_count >= LOD_MIN_TRIANGLES:
+            self._pending.append(handle)
+        return handle
+
+    def build_lods(self) -> None:
+        """Build the coarser levels of every mesh added since the last call (once each)."""
+        pending, self._pending = self._pending, []
+        for handle in pending:
+            mesh, name = self.meshes[handle], self.names[handle]
+            center, radius, sided = self._centers[handle], self._radii[handle], \
+                self.two_sided[handle]
             self.lods[handle] = [(self._append(level, f"{name} (lod {error:.3g})", center, radius,
                                                sided), error)
                                  for level, error in lod_chain(mesh)]
-        return handle
 
     def _append(self, mesh, name, center, radius, two_sided: bool = False) -> int:
         self.two_sided.append(two_sided)

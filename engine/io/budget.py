@@ -2,7 +2,9 @@
 it is parsed or decoded, and refused in one line when it is over the budget.
 
 The factors are measured (``python benchmarks/bench_memory.py`` prints them again): parsing a
-model peaks at about 20 times its file (text to float64 arrays, vertex de-duplication); a
+model peaks at about 20 times its file on the slow path (text to float64 arrays, vertex
+de-duplication) and about 3 times with the compiled scanner (engine.io.obj_scan, files of
+2 MiB and more when numba is installed; benchmarks/bench_model_loading.py); a
 loaded model keeps about 2.7 times its file (meshes and their levels of detail); a texture is
 kept as RGBA8, and each backend adds its own copy (soft: a float32 mip chain; gl: the upload and
 its mipmaps).  The frame's buffers per pixel are in engine.render.offscreen.
@@ -17,8 +19,19 @@ from dataclasses import dataclass, field
 from engine.core.errors import BudgetError
 from engine.core.memory import MEMORY_BUDGET
 
-#: peak bytes while one model file is parsed, per byte of the file
+#: peak bytes while one model file is parsed, per byte of the file: the slow path, and the
+#: compiled scanner (engine.io.obj_scan)
 MODEL_PARSE_PER_BYTE = 21
+MODEL_SCAN_PER_BYTE = 3
+
+
+def parse_bytes(size: int) -> int:
+    """The peak while a model file of ``size`` bytes is parsed, by the reader that will read
+    it."""
+    from engine.io import obj_scan
+
+    fast = size >= obj_scan.MIN_BYTES and obj_scan.available()  # as obj_scan.scan decides
+    return size * (MODEL_SCAN_PER_BYTE if fast else MODEL_PARSE_PER_BYTE)
 #: bytes a loaded model keeps, per byte of its file
 MODEL_KEPT_PER_BYTE = 3
 #: bytes per pixel of a decoded texture (RGBA8), and per pixel each backend adds to it
@@ -38,7 +51,7 @@ class AssetCost:
         """The estimated peak while the scene loads: the largest model being parsed, every
         model and texture kept, and the largest texture being decoded."""
         models = self.model_bytes.values()
-        parse = max(models, default=0) * MODEL_PARSE_PER_BYTE
+        parse = max((parse_bytes(size) for size in models), default=0)
         kept = sum(models) * MODEL_KEPT_PER_BYTE
         textures = sum(self.texture_pixels.values()) * TEXTURE_DECODED_PER_PIXEL
         decode = max(self.decode_pixels.values(), default=0) * TEXTURE_DECODED_PER_PIXEL
@@ -46,7 +59,7 @@ class AssetCost:
 
     def largest(self) -> str:
         """The biggest contributor, for the message."""
-        items = [(size * MODEL_PARSE_PER_BYTE, f"model {key}") for key, size in
+        items = [(parse_bytes(size), f"model {key}") for key, size in
                  self.model_bytes.items()]
         items += [(px * TEXTURE_DECODED_PER_PIXEL, f"texture {key}") for key, px in
                   self.texture_pixels.items()]

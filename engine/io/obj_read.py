@@ -37,6 +37,7 @@ from engine.core.errors import FormatError, SourcePos
 from engine.core.mesh import MeshData
 from engine.core.normals import normalize, vertex_normals
 from engine.io.inputs import open_input, read_at_most
+from engine.io.obj_scan import scan
 
 log = logging.getLogger("engine.io")
 
@@ -86,7 +87,15 @@ def read_obj(path: str | os.PathLike) -> MeshData:
             data = read_at_most(handle, size, MAX_MODEL_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read model: {exc.strerror}", SourcePos(name)) from None
-    return parse_obj(data.decode("utf-8", "replace"), name)
+    fast = scan(data)  # None: not installed, or something only the slow path can judge
+    if fast is None:
+        return parse_obj(data.decode("utf-8", "replace"), name)
+    del data  # the file's bytes are not needed to assemble the mesh: memory for the arrays
+    arrays, lines, refs, counts, resolved = fast
+    if not resolved:
+        refs = _resolve(refs.astype(np.int64), counts, lines["f"].astype(np.int64),
+                        {kw: lines[kw].astype(np.int64) for kw in lines}, arrays, name)
+    return _assemble(refs, counts, arrays)
 
 
 def parse_obj(text: str, name: str = "<string>") -> MeshData:
@@ -99,7 +108,10 @@ def parse_obj(text: str, name: str = "<string>") -> MeshData:
     if faces is None or not faces.lines:
         return MeshData(np.zeros((0, 3)), np.zeros((0, 3), np.int64))
     refs, counts = _face_refs(faces, name)
-    resolved = _resolve(refs, counts, faces, blocks, arrays, name)
+    lines = {kw: np.asarray(blocks[kw].lines if kw in blocks else [], dtype=np.int64)
+             for kw in ("v", "vt", "vn")}
+    resolved = _resolve(refs, counts, np.asarray(faces.lines, dtype=np.int64), lines, arrays,
+                        name)
     return _assemble(resolved, counts, arrays)
 
 
@@ -256,18 +268,22 @@ def _mixed_refs(tokens: list[list[str]], faces: _Block, name: str) -> np.ndarray
     return np.array(out, dtype=np.int64).reshape(-1, 3)
 
 
-def _resolve(refs, counts, faces: _Block, blocks, arrays, name: str) -> np.ndarray:
-    """0-based indices (-1 = absent); negative references count back from the face's line."""
-    face_lines = np.asarray(faces.lines)
-    corner_lines = np.repeat(face_lines, counts)
+def _resolve(refs, counts, face_lines, defined: dict, arrays, name: str) -> np.ndarray:
+    """0-based indices (-1 = absent); negative references count back from the face's line.
+    ``face_lines`` and ``defined[kw]``: the 1-based line numbers of the faces and of the
+    ``v``/``vt``/``vn`` statements."""
     out = np.full(refs.shape, -1, dtype=np.int64)
+    corner_lines = None
     for k, kw in enumerate(("v", "vt", "vn")):
         r = refs[:, k]
         total = len(arrays[kw])
-        block = blocks.get(kw)
-        defined_lines = np.asarray(block.lines if block else [], dtype=np.int64)
-        before = np.searchsorted(defined_lines, corner_lines)  # how many were defined so far
-        idx = np.where(r > 0, r - 1, before + r)
+        if (r < 0).any():  # relative references: how many were defined before each face
+            if corner_lines is None:
+                corner_lines = np.repeat(face_lines, counts)
+            before = np.searchsorted(defined[kw], corner_lines)
+            idx = np.where(r > 0, r - 1, before + r)
+        else:
+            idx = r - 1
         present = r != 0
         bad = present & ((idx < 0) | (idx >= total))
         if k == 0:
@@ -275,8 +291,9 @@ def _resolve(refs, counts, faces: _Block, blocks, arrays, name: str) -> np.ndarr
         if bad.any():
             i = int(np.argmax(bad))
             what = {"v": "vertex", "vt": "texture coordinate", "vn": "normal"}[kw]
+            line = int(np.repeat(face_lines, counts)[i])
             raise FormatError(f"face refers to {what} {r[i]} but {total} are defined",
-                              SourcePos(name, int(corner_lines[i])))
+                              SourcePos(name, line))
         out[:, k] = np.where(present, idx, -1)
     return out
 
@@ -285,9 +302,15 @@ def _resolve(refs, counts, faces: _Block, blocks, arrays, name: str) -> np.ndarr
 
 
 def _assemble(corners: np.ndarray, counts: np.ndarray, arrays) -> MeshData:
-    # One vertex per distinct (v, vt, vn) triple: encode the triple as one int64 key.
+    # One vertex per distinct (v, vt, vn) triple, ordered by the triple.
+    same = _same_index_everywhere(corners, len(arrays["v"]))
+    if same is not None:
+        first, inverse = same
+        triples = corners[first]
+        triangles = _fan(inverse, counts)
+        return _attributes(triples, triangles, arrays)
     sizes = [len(arrays[kw]) + 1 for kw in ("v", "vt", "vn")]
-    shifted = corners + 1
+    shifted = corners.astype(np.int64) + 1
     if sizes[0] * sizes[1] * sizes[2] < 2**62:
         keys = (shifted[:, 0] * sizes[1] + shifted[:, 1]) * sizes[2] + shifted[:, 2]
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
@@ -295,7 +318,28 @@ def _assemble(corners: np.ndarray, counts: np.ndarray, arrays) -> MeshData:
         _, first, inverse = np.unique(shifted, axis=0, return_index=True, return_inverse=True)
     triples = corners[first]
     triangles = _fan(inverse.reshape(-1), counts)
+    return _attributes(triples, triangles, arrays)
 
+
+def _same_index_everywhere(corners: np.ndarray, n_positions: int):
+    """(first corner of each vertex, vertex of each corner) without sorting, for the common file
+    (the generator's) where every corner's v, vt and vn indices are equal (or absent throughout)
+    and every position is used: then the triples are exactly the positions, in order.  None
+    otherwise (the general path sorts)."""
+    v = corners[:, 0]
+    for k in (1, 2):
+        col = corners[:, k]
+        if not (np.array_equal(col, v) or (col[:1] < 0).all() and (col < 0).all()):
+            return None
+    first = np.full(n_positions, -1, dtype=np.int64)
+    first[v[::-1]] = np.arange(len(v) - 1, -1, -1)  # the first corner using each position
+    if (first < 0).any():
+        return None
+    return first, v
+
+
+def _attributes(triples: np.ndarray, triangles: np.ndarray, arrays) -> MeshData:
+    """The mesh of the distinct (v, vt, vn) ``triples`` (one vertex each) and its triangles."""
     positions = arrays["v"][triples[:, 0]]
     t, n = triples[:, 1], triples[:, 2]
     texcoords = None
@@ -314,6 +358,8 @@ def _assemble(corners: np.ndarray, counts: np.ndarray, arrays) -> MeshData:
 
 def _fan(corner_vertex: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """Triangles (first, i, i+1) of each polygon, as (T, 3) indices into corner_vertex."""
+    if (counts == 3).all():  # triangles already: their corners are the rows
+        return corner_vertex.reshape(-1, 3).astype(np.int64)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     per_face = counts - 2
     face_of = np.repeat(np.arange(len(counts)), per_face)

@@ -83,6 +83,7 @@ def backend_for(scene, name: str, width: int, height: int, context=None):
         try:
             backend = cls(width, height, context=context) if context is not None \
                 else cls(width, height)
+            scene.meshes.build_lods()  # every level a frame may choose is uploaded with the rest
             backend.upload(scene.meshes.meshes, scene.textures.images)
         except EngineError:
             raise
