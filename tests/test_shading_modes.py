@@ -178,13 +178,14 @@ def test_gouraud_lights_each_instance_with_its_own_material(tmp_path, backend):
 
 @pytest.mark.parametrize("backend", _backends())
 def test_gouraud_equals_phong_where_the_lighting_is_per_object(triangle_scene, backend):
-    """No lights: both are Ka + Ke everywhere, the same pixels exactly."""
-    scene = triangle_scene(lights=False, emissive=77 / 255)
+    """No lights: both draw the model's own colour unlit (OpenGL with lighting off: the
+    diffuse, at full brightness), the same pixels exactly."""
+    scene = triangle_scene(lights=False, emissive=77 / 255, diffuse=140)
     b = backend_or_skip(backend)
     phong = render(scene, 0.0, backend=b, options=surfaces())
     gouraud = render(scene, 0.0, backend=b, options=surfaces(shading="gouraud"))
     assert np.array_equal(phong, gouraud)
-    assert phong.max() == 50 + 77
+    assert phong.max() == 140
 
 
 def test_gouraud_soft_and_gl_agree_on_the_teacher_scenes(shared, tmp_path):
@@ -208,7 +209,7 @@ def test_gouraud_soft_and_gl_agree_on_the_teacher_scenes(shared, tmp_path):
 @pytest.fixture
 def checker_scene(tmp_path):
     """A 4 x 4 quad seen from above, textured with a 64 x 64 checkerboard of one-texel squares
-    (black and white), emissive white and no ambient, so a pixel is its texel value exactly."""
+    (black and white), white and no lights: drawn unlit, a pixel is its texel value exactly."""
     from PIL import Image
 
     def make(n=SIZE, repeat=1.0):
@@ -221,8 +222,7 @@ def checker_scene(tmp_path):
         (tmp_path / "s.xml").write_text(
             "<world>" + TOP_VIEW.format(n=n, h=HEIGHT) +
             "<group><models><model file='quad.3d'><texture file='checker.png'/><color>"
-            "<ambient R='0' G='0' B='0'/><emissive R='255' G='255' B='255'/></color>"
-            "</model></models></group></world>")
+            "<diffuse R='255' G='255' B='255'/></color></model></models></group></world>")
         return load_scene(tmp_path / "s.xml")
     return make
 

@@ -145,7 +145,11 @@ def light_data(scene) -> LightData:
 
 def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.ndarray:
     """Per model, the coarsest level of its mesh whose error, projected at the model's distance,
-    covers at most LOD_PIXELS pixels (error x scale / (distance tan(fov/2)) x height / 2)."""
+    covers at most LOD_PIXELS pixels (error x scale / (distance tan(fov/2)) x height / 2).
+    The levels are built here the first time (MeshStore.build_lods; then nothing to do)."""
+    scene.meshes.build_lods()
+    if not scene.meshes.lods:
+        return mesh
     arrays = scene.arrays
     cam = scene.camera
     spheres = arrays.spheres[len(arrays.entity) + models]
@@ -207,8 +211,6 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     visible = scene.visible_models()
     mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
     if options.lod:
-        scene.meshes.build_lods()  # the first frame that may use them (then nothing to do)
-    if options.lod and scene.meshes.lods:
         mesh = choose_lods(scene, visible, mesh, height)
     order = np.lexsort((tex, mesh))
     visible, mesh, tex = visible[order], mesh[order], tex[order]

@@ -274,12 +274,15 @@ def _fill(data, i, size, line, float_at, row, line_at, corner, room, face_at, fl
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def fill_pass(data, starts, stops, counts, floats, lines, refs, per_face, redo, status, layouts,
-              used):
+              used, resolved):
     """Every statement into the tables sized by the counts (:func:`tables`), the chunks in
     parallel, each at the offsets its counts give it: floats (the v, vt and vn rows one after
     the other, flat), lines (1-based numbers of the v, vt, vn and f statements, one kind after
     the other), refs (corners, 3), corners per face, redo[c] the tokens to re-read (-, flat
     index into floats or -1, start, stop), used[c] how many; status and corner form per chunk.
+    Then, when every chunk is fine and no reference is relative (negative), the references
+    become 0-based indices (-1 absent) here: resolved[0] = 1, or -1 where one is out of range;
+    0 leaves them to the caller (relative references count back from their face's line).
     One flat table per kind of value, with offsets per statement kind: indexing a tuple of
     arrays by a kind known only at run time costs more than the parsing."""
     chunks = len(starts)
@@ -309,10 +312,20 @@ def fill_pass(data, starts, stops, counts, floats, lines, refs, per_face, redo, 
             data, starts[c], stops[c], line_base[c], float_at[c], row, line_at[c],
             corner_at[c], counts[c, 4], line_at[c, F] - line_at[0, F], floats, lines, refs,
             per_face, redo[c])
+    resolved[0] = 0
+    for c in range(chunks):
+        if status[c] != 0:
+            return
+    for i in range(refs.shape[0]):
+        for k in range(3):
+            if refs[i, k] < 0:
+                return
+    sizes = np.array([counts[:, V].sum(), counts[:, VT].sum(), counts[:, VN].sum()])
+    resolved[0] = 1 if _to_indices(refs, sizes) else -1
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def to_indices(refs, sizes):
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _to_indices(refs, sizes):
     """1-based references without negative ones -> 0-based, -1 absent, in place; False when
     one is out of range (the slow path names it) or a corner has no vertex."""
     for i in range(refs.shape[0]):
@@ -331,11 +344,11 @@ def to_indices(refs, sizes):
 
 def tables(counts: np.ndarray, redo_room: int):
     """The tables :func:`fill_pass` fills, for ``counts`` (C, 6): floats, lines, refs,
-    per_face, redo, status, layouts, used.  int32 lines and references: a model file is at most
+    per_face, redo, status, layouts, used, resolved.  int32 lines and references: a model file is at most
     1 GiB, so far fewer than 2^31 of either."""
     chunks, totals = len(counts), counts.sum(axis=0)
     return (np.zeros(totals[V] * 3 + totals[VT] * 2 + totals[VN] * 3),
             np.zeros(totals[V] + totals[VT] + totals[VN] + totals[F], np.int32),
             np.zeros((totals[4], 3), np.int32), np.zeros(totals[F], np.int64),
             np.zeros((chunks, redo_room, 4), np.int64), np.zeros(chunks, np.int64),
-            np.zeros(chunks, np.int64), np.zeros(chunks, np.int64))
+            np.zeros(chunks, np.int64), np.zeros(chunks, np.int64), np.zeros(1, np.int64))

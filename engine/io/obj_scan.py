@@ -88,7 +88,7 @@ def scan(data: bytes, min_bytes: int | None = None):
     if len(data) < (MIN_BYTES if min_bytes is None else min_bytes) or not available():
         return None
     _say_if_compiling()
-    from engine.io.obj_kernels import count_pass, fill_pass, tables, to_indices
+    from engine.io.obj_kernels import count_pass, fill_pass, tables
 
     if not data.endswith(b"\n"):  # the kernels' sentinel
         data += b"\n"
@@ -106,7 +106,7 @@ def scan(data: bytes, min_bytes: int | None = None):
         for room in (16 + int(numbers.max()) // 64, 16 + int(numbers.max())):
             out = tables(counts, room)
             fill_pass(raw, starts, stops, counts, *out)
-            floats, lines, refs, per_face, redo, status, layouts, used = out
+            floats, lines, refs, per_face, redo, status, layouts, used, resolved = out
             if not (status == -2).any():
                 break
         if (status == 1).any() and not corners:
@@ -131,9 +131,6 @@ def scan(data: bytes, min_bytes: int | None = None):
     if not np.isfinite(floats).all():
         return None
     kinds = {kw: lines[line_at[k]:line_at[k + 1]] for k, kw in enumerate(("v", "vt", "vn", "f"))}
-    if not (refs < 0).any():  # no relative references: resolved here (else by the caller)
-        sizes = np.array([len(arrays[kw]) for kw in ("v", "vt", "vn")], dtype=np.int64)
-        if not to_indices(refs, sizes):
-            return None
-        return arrays, kinds, refs, per_face, True
-    return arrays, kinds, refs, per_face, False
+    if resolved[0] < 0:  # a reference out of range: the slow path names it
+        return None
+    return arrays, kinds, refs, per_face, bool(resolved[0])
