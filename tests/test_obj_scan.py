@@ -61,7 +61,8 @@ def obj_files(draw):
     n = draw(st.integers(3, 12))
     lines = [draw(st.sampled_from(["# a comment", "", "o thing", "s off", "usemtl m"]))]
     for _ in range(n):
-        lines.append("v " + " ".join(draw(NUMBERS) for _ in range(draw(st.sampled_from([3, 4, 6])))))
+        width = draw(st.sampled_from([3, 4, 6]))
+        lines.append("v " + " ".join(draw(NUMBERS) for _ in range(width)))
     textured, normals = draw(st.booleans()), draw(st.booleans())
     for _ in range(n if textured else 0):
         lines.append("vt " + " ".join(draw(NUMBERS) for _ in range(draw(st.integers(1, 3)))))
@@ -83,7 +84,8 @@ def obj_files(draw):
     return ending.join(lines) + draw(st.sampled_from(["", ending]))
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=obj_files())
 def test_the_scanner_reads_what_the_slow_path_reads(tmp_path, text):
     fast, slow, _ = _both(tmp_path, text)

@@ -344,8 +344,8 @@ def _to_indices(refs, sizes):
 
 def tables(counts: np.ndarray, redo_room: int):
     """The tables :func:`fill_pass` fills, for ``counts`` (C, 6): floats, lines, refs,
-    per_face, redo, status, layouts, used, resolved.  int32 lines and references: a model file is at most
-    1 GiB, so far fewer than 2^31 of either."""
+    per_face, redo, status, layouts, used, resolved.  int32 lines and references: a model file
+    is at most 1 GiB, so far fewer than 2^31 of either."""
     chunks, totals = len(counts), counts.sum(axis=0)
     return (np.zeros(totals[V] * 3 + totals[VT] * 2 + totals[VN] * 3),
             np.zeros(totals[V] + totals[VT] + totals[VN] + totals[F], np.int32),

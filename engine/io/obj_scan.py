@@ -1,4 +1,4 @@
-"""The fast reader of ``.3d``/OBJ text: one compiled pass over the bytes (numba), for big models.
+"""The fast reader of ``.3d``/OBJ text: two compiled passes over the bytes (numba), for big models.
 
 ``engine.io.obj_read`` parses with Python's ``str.split`` and numpy conversions: exact, with
 file:line errors, but about 12 s and 2.2 GB for a 95 MiB model.  Here the same statements are

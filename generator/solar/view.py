@@ -96,7 +96,8 @@ def opening_camera(orbits, periods, radii, t: float, aspect: float = WINDOW[0] /
     for _ in range(40):  # bisection on the distance: the closest view that holds them all
         mid = 0.5 * (near + far)
         position, _ = _centred(look_at, back, mid, axes, centres, radii)
-        near, far = (near, mid) if _fits(position, axes, tan_x, tan_y, centres, radii) else (mid, far)
+        fits = _fits(position, axes, tan_x, tan_y, centres, radii)
+        near, far = (near, mid) if fits else (mid, far)
     position, look_at = _centred(look_at, back, far, axes, centres, radii)
     clip = max(OPENING_CAMERA["far"], 2.0 * float(np.linalg.norm(look_at - position)))
     return position, look_at, OPENING_CAMERA["fov"], OPENING_CAMERA["near"], clip
