@@ -2,9 +2,10 @@
 
 Time to first frame counts from the start of loading to the first image read back.  Per frame:
 the systems (animation, transforms, bounds, culling: Scene.timings), batching (FrameData),
-drawing (the backend, read-back included so GL work is finished), draw calls (one per batch,
-plus one per overlay: axes, static paths, moving paths, normals; one for all bounding
-spheres) and drawn entities.
+drawing (the backend; by default with the image read back, as ``engine render`` does, so GL work
+is finished; ``readback=False`` waits for the GPU with glFinish instead and transfers nothing,
+as a window does), draw calls (one per batch, plus one per overlay: axes, static paths, moving
+paths, normals; one for all bounding spheres) and drawn entities.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def _orbit(camera, degrees: float) -> None:
 
 def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None,
           lod: bool = True, orbit_deg: float = 0.0, shading: str = "phong",
-          texture_filter: str = "trilinear") -> dict:
+          texture_filter: str = "trilinear", readback: bool = True) -> dict:
     from engine.ecs.scene import load_scene
 
     start = load_start if load_start is not None else time.perf_counter()
@@ -55,7 +56,10 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         if target is None:
             target = backend_for(scene, backend, width, height)
         target.draw(frame)
-        target.read_color()
+        if readback or first is None:
+            target.read_color()
+        else:
+            target.finish()
         t3 = time.perf_counter()
         if first is None:
             first = t3 - start
@@ -83,6 +87,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "orbit_deg": orbit_deg,
         "shading": shading,
         "texture_filter": texture_filter,
+        "readback": readback,
         "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
                              for b in frame.batches)),
     }
@@ -102,6 +107,8 @@ def report(result: dict, as_json: bool) -> str:
         f"draw calls {r['draw_calls']}, drawn entities {r['drawn_entities']}/{r['total_entities']}, "
         f"{r['triangles']} triangles (LOD {'on' if r['lod'] else 'off'}, {r['shading']} shading, "
         f"{r['texture_filter']} textures)",
+        "pixels read back every frame (as engine render; --no-readback leaves that out)"
+        if r["readback"] else "pixels not read back (--no-readback: the GPU waited for instead)",
         f"time to first frame: {r['first_frame_s']:.3f} s"
         + (f"; camera turning {r['orbit_deg']:g} deg per frame" if r["orbit_deg"] else ""),
     ])

@@ -267,7 +267,7 @@ def cmd_bench(args) -> int:
     start = time.perf_counter()
     result = bench(args.scene, args.backend, args.frames, args.size, args.assets, start,
                    lod=not args.no_lod, orbit_deg=args.orbit, shading=args.shading,
-                   texture_filter=args.texture_filter)
+                   texture_filter=args.texture_filter, readback=not args.no_readback)
     print(report(result, args.json))
     return 0
 
@@ -379,8 +379,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--orbit", type=_degrees, default=0.0, metavar="DEG",
                        help="turn the camera DEG degrees about its lookAt point every frame "
                             "(a moving view: nothing cached per view survives)")
+    bench.add_argument("--no-readback", action="store_true",
+                       help="do not read each frame's pixels back (wait for the GPU instead), "
+                            "as a window does; by default they are read, as engine render does")
     timing = ("scene", "backend", "frames", "size", "no_lod", "orbit", "shading",
-              "texture_filter", "json")  # what --report does not use
+              "texture_filter", "json", "no_readback")  # what --report does not use
     bench.add_argument("--report", type=Path, default=None, metavar="DIR",
                        help="instead of timing a scene, write DIR/report.md (run time against "
                             "error of primitives, renderers and path previews) and its plots")

@@ -137,6 +137,37 @@ def test_engine_bench_json(scene_file, capsys):
     assert 0 < result["frame_ms_median"] <= result["frame_ms_p95"] * 1.0001
     code, out, _ = run(capsys, "bench", scene_file, "--backend", "soft", "--frames", "2")
     assert code == 0 and "time to first frame" in out
+    assert "pixels read back every frame" in out and result["readback"] is True
+
+
+@pytest.mark.parametrize("backend", ["soft", "gl"])
+def test_engine_bench_says_whether_it_reads_pixels_back_and_can_leave_it_out(scene_file, capsys,
+                                                                            monkeypatch, backend):
+    """--no-readback waits for the frame (Backend.finish) instead of reading it: the first
+    frame is still read (time to first image), the others are not."""
+    import json
+
+    from engine.backends import backend_class
+    from tests.glcheck import gl_or_skip
+
+    if backend == "gl":
+        gl_or_skip()
+    cls = backend_class(backend)
+    calls = {"read_color": 0, "finish": 0}
+    for name in calls:
+        original = getattr(cls, name)
+
+        def counted(self, _original=original, _name=name):
+            calls[_name] += 1
+            return _original(self)
+        monkeypatch.setattr(cls, name, counted)
+    code, out, _ = run(capsys, "bench", scene_file, "--backend", backend, "--frames", "4",
+                       "--no-readback", "--json")
+    assert code == 0 and json.loads(out)["readback"] is False
+    assert calls == {"read_color": 1, "finish": 4}
+    code, out, _ = run(capsys, "bench", scene_file, "--backend", backend, "--frames", "4",
+                       "--no-readback")
+    assert "pixels not read back" in out
 
 
 def test_warnings_follow_the_current_stderr_across_calls(tmp_path, capsys):

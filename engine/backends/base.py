@@ -44,6 +44,10 @@ class Backend:
     def draw(self, frame: FrameData) -> None:
         raise NotImplementedError(f"{self.name} backend does not implement draw")
 
+    def finish(self) -> None:
+        """Wait until the frame drawn is complete, without reading it back (timings that leave
+        the transfer out).  A backend that draws synchronously has nothing to wait for."""
+
     def read_color(self) -> np.ndarray:
         """(height, width, 3) uint8, top row first."""
         raise NotImplementedError(f"{self.name} backend does not implement read_color")

@@ -264,6 +264,10 @@ class GLBackend(Backend):
         vao.release()
         ibuf.release()
 
+    def finish(self) -> None:
+        with self.ctx:
+            self.ctx.finish()  # glFinish: every command done, nothing transferred
+
     def read_color(self) -> np.ndarray:
         with self.ctx:
             data = self._color.read()
