@@ -958,3 +958,14 @@ def test_colour_attributes_are_the_diffuse_colour():
         msg = error(f'<world>\n<group><models><model file="m.3d" color="{text}"/></models>'
                     "</group></world>")
         assert '<model> attribute "color" must be #rrggbb (hexadecimal)' in msg, msg
+
+
+def test_an_included_file_says_both_what_it_dropped_and_its_loose_parts(tmp_path):
+    write(tmp_path / "part.xml", '<world><lights><light/></lights><group><models>'
+                                 '<model file="a.3d"/><texture file="a.png"/></models></group>'
+                                 "</world>")
+    s = read_scene(write(tmp_path / "m.xml", f'{HEAD}<group file="part.xml"/></world>'))
+    assert s.groups[0].children[0].models[0].texture.path == "a.png"
+    said = " | ".join(s.warnings)
+    assert "dropped its <lights> (1 light)" in said
+    assert "1 <texture>/<color> element written after a self-closed <model/>" in said

@@ -9,6 +9,7 @@ folder by examples/build.py.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import os
 import shutil
@@ -44,6 +45,20 @@ def textured_scene(tmp_path_factory) -> Path:
     shutil.copy(EXAMPLES / "textures.xml", folder)
     build.build(folder)
     return folder / "textures.xml"
+
+
+@contextlib.contextmanager
+def engine_run(xserver: XServer, folder: Path, command: list[str]):
+    """``command`` (an ``engine run``) started on the X server from ``folder``; killed on the
+    way out if it is still running (a failed assertion must not leave a window behind)."""
+    proc = subprocess.Popen(command, env=xserver.env, cwd=folder, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
 
 
 def reference(scene: Path, backend: str, size, polygon: str = "auto",
@@ -113,9 +128,7 @@ def test_real_window_shows_the_scene(xserver, textured_scene, backend, panel, tm
     command = [sys.executable, "-m", "engine.cli", "run", str(textured_scene), "--backend",
                backend, "--time", str(T), "--pause", "--size", f"{SIZE[0]}x{SIZE[1]}",
                "--quit-after", "120"] + ([] if panel else ["--no-panel"])
-    proc = subprocess.Popen(command, env=xserver.env, cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
+    with engine_run(xserver, tmp_path, command) as proc:
         window = xserver.find_window("textures.xml")
         assert_shows(wait_for_frame(xserver, window, SIZE), reference(textured_scene, drawn_by,
                                                                       SIZE))
@@ -131,10 +144,6 @@ def test_real_window_shows_the_scene(xserver, textured_scene, backend, panel, tm
                      reference(textured_scene, drawn_by, resized, "line"))
         xserver.run("xdotool", "key", "Escape")
         out, err = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
     assert proc.returncode == 0, err
     assert "Traceback" not in err
     assert f"engine: using the {drawn_by} backend" in err  # which backend runs, and why
@@ -149,11 +158,9 @@ def test_the_window_opens_at_the_scenes_time_without_its_axes(xserver, textured_
     own.write_text(text.replace('<window width="640" height="480" />',
                                 f'<window width="640" height="480" time="{T:g}" axis="false"/>'))
     assert own.read_text() != text
-    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "run", str(own), "--backend",
-                             "gl", "--pause", "--size", f"{SIZE[0]}x{SIZE[1]}", "--no-panel",
-                             "--quit-after", "120"], env=xserver.env, cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    command = [sys.executable, "-m", "engine.cli", "run", str(own), "--backend", "gl", "--pause",
+               "--size", f"{SIZE[0]}x{SIZE[1]}", "--no-panel", "--quit-after", "120"]
+    with engine_run(xserver, tmp_path, command) as proc:
         window = xserver.find_window("own_view.xml")
         shot = wait_for_frame(xserver, window, SIZE)
         assert_shows(shot, reference(own, "gl", SIZE, axes=False))
@@ -162,10 +169,6 @@ def test_the_window_opens_at_the_scenes_time_without_its_axes(xserver, textured_
         assert np.abs(shot[:, right].astype(int) - with_axes[:, right]).max() > 100
         xserver.run("xdotool", "key", "--window", window, "Escape")
         _, err = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
     assert proc.returncode == 0, err
 
 
@@ -198,16 +201,12 @@ def test_a_window_that_cannot_draw_says_so_and_exits_2(xserver, textured_scene, 
 def test_ctrl_c_closes_the_window_in_one_line_and_130(xserver, textured_scene, tmp_path):
     import signal
 
-    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "run", str(textured_scene),
-                             "--quit-after", "60"], env=xserver.env, cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    command = [sys.executable, "-m", "engine.cli", "run", str(textured_scene), "--quit-after",
+               "60"]
+    with engine_run(xserver, tmp_path, command) as proc:
         xserver.find_window("textures.xml")
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1] == "engine: interrupted"

@@ -107,6 +107,17 @@ def count_pass(data, starts, stops, corners, counts, status):
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _digits(data, k, value, count):
+    """The decimal digits at data[k] appended to ``value``: (index after them, value, count
+    plus the digits read)."""
+    while 48 <= data[k] <= 57:
+        value = value * 10 + (data[k] - 48)
+        count += 1
+        k += 1
+    return k, value, count
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _number(data, k, out, slot, redo, nredo):
     """The decimal number at data[k] into out[slot]: (index after it, nredo), or (-1, nredo).
     Not exact in one rounding (see obj_scan): 0 there and (slot, start, stop) in redo."""
@@ -114,20 +125,12 @@ def _number(data, k, out, slot, redo, nredo):
     negative = data[k] == 45
     if negative or data[k] == 43:
         k += 1
-    mantissa = 0
-    digits = 0
-    while 48 <= data[k] <= 57:
-        mantissa = mantissa * 10 + (data[k] - 48)
-        digits += 1
-        k += 1
+    k, mantissa, digits = _digits(data, k, 0, 0)
     exponent = 0
     if data[k] == 46:  # '.'
-        k += 1
-        while 48 <= data[k] <= 57:
-            mantissa = mantissa * 10 + (data[k] - 48)
-            digits += 1
-            exponent -= 1
-            k += 1
+        whole = digits
+        k, mantissa, digits = _digits(data, k + 1, mantissa, digits)
+        exponent = whole - digits
     if digits == 0:
         return -1, nredo
     if data[k] == 101 or data[k] == 69:  # 'e', 'E'
@@ -233,12 +236,7 @@ def _fill(data, i, size, line, float_at, row, line_at, corner, room, face_at, fl
                     negative = data[k] == 45
                     if negative:
                         k += 1
-                    value = 0
-                    digits = 0
-                    while 48 <= data[k] <= 57:
-                        value = value * 10 + (data[k] - 48)
-                        digits += 1
-                        k += 1
+                    k, value, digits = _digits(data, k, 0, 0)
                     if digits > 18:
                         return -1, layout, 0
                     if digits == 0:  # only the middle field may be empty (v//n)

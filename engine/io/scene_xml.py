@@ -354,7 +354,7 @@ class _Reader(ViewReader):
     def _said_loose_parts(self, doc: XmlDoc) -> None:
         """One warning per file (a file included twice is said once), with the count."""
         count, first = self._loose.pop(doc.name, (0, None))
-        if count and doc.name not in self._dropped_said | self._loose_said:
+        if count and doc.name not in self._loose_said:
             self._loose_said.add(doc.name)
             self.warn(first, f"{count} <texture>/<color> element{'s' * (count != 1)} written "
                              "after a self-closed <model/> instead of inside it: each taken as "
@@ -418,5 +418,5 @@ def _direction(points, period: float):
     then the others in reverse order (the same curve, travelled the other way)."""
     if period > 0:
         return points
-    points = list(points) if not isinstance(points, np.ndarray) else points
-    return np.concatenate([np.asarray(points[:1]), np.asarray(points[:0:-1])]).reshape(-1, 3)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return np.concatenate([p[:1], p[:0:-1]])
