@@ -17,7 +17,6 @@ import difflib
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 
 from engine.core.errors import PluginError, RegistryError, UsageError
 from engine.core.mesh import MeshData
@@ -94,6 +93,14 @@ class Registry:
     """Name -> Primitive.  Duplicates are refused with a PluginError naming both sources."""
 
     entries: dict[str, Primitive] = field(default_factory=dict)
+    #: an entry-point group not loaded yet: loaded on the first name missing from ``entries``,
+    #: or when the whole registry is listed (a built-in primitive never waits for plugins)
+    deferred: str | None = None
+
+    def _load_deferred(self) -> None:
+        if self.deferred is not None:
+            group, self.deferred = self.deferred, None
+            self.load_entry_points(group)
 
     def register(self, prim: Primitive) -> None:
         if not isinstance(prim, Primitive):
@@ -106,6 +113,8 @@ class Registry:
 
     def get(self, name: str) -> Primitive:
         """The primitive called ``name``.  Raises RegistryError with the closest names."""
+        if name not in self.entries:
+            self._load_deferred()
         try:
             return self.entries[name]
         except KeyError:
@@ -120,7 +129,13 @@ class Registry:
         raise RegistryError(message)
 
     def __iter__(self):
+        self._load_deferred()
         return iter(self.entries.values())
+
+    def __contains__(self, name: str) -> bool:
+        if name not in self.entries:
+            self._load_deferred()
+        return name in self.entries
 
     def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> None:
         """Add every primitive published in ``group``.
@@ -128,6 +143,8 @@ class Registry:
         A plugin that fails to import, is not a Primitive or clashes with a registered name is
         skipped with one warning: a broken third-party package must not break the generator.
         """
+        from importlib import metadata  # ~30 ms: only when a plugin may be wanted
+
         for ep in sorted(metadata.entry_points(group=group), key=lambda e: e.name):
             source = f"plugin {ep.value}"
             try:
@@ -147,11 +164,13 @@ def _with_source(prim: Primitive, source: str) -> Primitive:
 
 
 def default_registry() -> Registry:
-    """A fresh registry with the built-in primitives and every installed plugin."""
+    """A fresh registry with the built-in primitives and every installed plugin.  The plugins
+    are looked up on the first name that is not built in (or on listing): a plugin may not
+    take a built-in name anyway, so ``generator plane`` never pays for the entry-point scan."""
     from generator.primitives import BUILTINS
 
     registry = Registry()
     for prim in BUILTINS:
         registry.register(prim)
-    registry.load_entry_points()
+    registry.deferred = ENTRY_POINT_GROUP
     return registry

@@ -182,3 +182,26 @@ def test_a_torus_whose_tube_is_wider_than_its_ring_warns_in_one_line(tmp_path, c
     for major, minor in (("2", "1"), ("1", "1")):  # a ring torus; a horn torus only touches
         assert main(["torus", major, minor, "8", "8", str(tmp_path / "ring.3d")]) == 0
         assert capsys.readouterr().err == ""
+
+
+_IMPORTED = """
+import sys
+from generator.cli import main
+assert main(sys.argv[1:]) == 0
+heavy = ("lxml", "importlib.metadata", "engine.io.scene_xml", "engine.io.obj_read",
+         "engine.io.patch_file", "ctypes.util", "moderngl", "PIL")
+print(" ".join(name for name in heavy if name in sys.modules))
+"""
+
+
+def test_a_built_in_primitive_imports_only_what_it_needs(tmp_path):
+    """Start-up (issue 16, part 5): ``generator plane`` loads neither the scene reader (lxml),
+    nor the plugin entry points, nor the model reader; a plugin's name still finds it."""
+    done = subprocess.run([sys.executable, "-c", _IMPORTED, "plane", "1", "1",
+                           str(tmp_path / "p.3d")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[-2] == ""  # the last line: no heavy module was imported
+    done = subprocess.run([sys.executable, "-c", _IMPORTED, "ring", "1", "2", "8",
+                           str(tmp_path / "r.3d")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "importlib.metadata" in done.stdout.split("\n")[-2]

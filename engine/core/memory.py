@@ -15,7 +15,6 @@ return memory to the system).
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import functools
 import os
 
@@ -34,6 +33,8 @@ def _libc():
         return ctypes.CDLL("libc.so.6")
     except OSError:
         pass
+    import ctypes.util  # imports subprocess and more: only off glibc
+
     name = ctypes.util.find_library("c")
     try:
         return ctypes.CDLL(name) if name else None

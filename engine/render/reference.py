@@ -70,7 +70,7 @@ def regenerate_scene(scene: Path, scratch: Path, patch_folder: Path, uv: str = "
         *args, output = words
         if not args:
             continue
-        if args[0] not in registry.entries:  # e.g. "generator 2 3 box_2_3.3d": name from file
+        if args[0] not in registry:  # e.g. "generator 2 3 box_2_3.3d": name from file
             args.insert(0, output.split("_", 1)[0])
         if args[0] == "patch":
             args[1] = str(patch_folder / Path(args[1]).name)

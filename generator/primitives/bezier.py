@@ -34,7 +34,6 @@ import numpy as np
 
 from engine.core.errors import FormatError, SourcePos
 from engine.core.mesh import MeshData
-from engine.io.patch_file import read_patch
 from generator.data import BUNDLED_PATCHES, find_patch
 from generator.params import Int, Path
 from generator.registry import primitive
@@ -139,6 +138,8 @@ def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> 
                           SourcePos(patch_file)) from None
     except OSError:
         pass
+    from engine.io.patch_file import read_patch  # the patch reader only when a patch is made
+
     patches = read_patch(patch_file)
     if patches.count == 0:
         raise FormatError("the file defines no patches", SourcePos(patch_file, 1))
