@@ -6,7 +6,11 @@ private Xvfb display, as shipped (the Menu panel drawn when installed, no vsync)
 first two seconds (the first frame and warm-up); then ``engine bench`` of the same scene, backend
 and size.  Needs Xvfb (apt: xvfb).
 
-    python benchmarks/bench_window.py [--seconds S] [--backends gl,soft] [SCENE.xml ...]
+    python benchmarks/bench_window.py [--seconds S] [--backends gl,soft] [--drag] [SCENE.xml ...]
+
+With ``--drag`` the mouse drags across the window the whole time (xdotool: button 1 held, 6
+pixels a step, about 60 steps a second), so the camera keeps moving, and the bench beside it
+turns its camera too (``engine bench --orbit 0.5``): the moving frame rate.
 
 Without scenes: the original's solar system (../shared/seed-project/solar-system/scene.xml) and
 the Quickstart's ``generator solarSystem 1 6 5 1`` scene, generated into a temporary folder.
@@ -21,6 +25,8 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,23 +45,50 @@ def start_xvfb() -> tuple[subprocess.Popen, dict]:
     return proc, {**os.environ, "DISPLAY": f":{number}"}
 
 
-def window_fps(scene: Path, backend: str, seconds: float, env: dict) -> tuple[float, int, str]:
+def _drag(env: dict, stop: threading.Event) -> None:
+    """Hold button 1 and sweep the pointer left and right over the window until ``stop``."""
+    def xdotool(*words):
+        subprocess.run(["xdotool", *words], env=env, capture_output=True, timeout=10)
+
+    xdotool("mousemove", "500", "380")
+    xdotool("mousedown", "1")
+    step = 0
+    try:
+        while not stop.is_set():
+            xdotool("mousemove_relative", "--", "6" if (step // 50) % 2 == 0 else "-6", "0")
+            step += 1
+            time.sleep(1 / 60)
+    finally:
+        xdotool("mouseup", "1")
+
+
+def window_fps(scene: Path, backend: str, seconds: float, env: dict,
+               drag: bool = False) -> tuple[float, int, str]:
     """(median FPS after the first two seconds, seconds sampled, the backend line)."""
-    done = subprocess.run([sys.executable, "-m", "engine.cli", "run", str(scene), "--backend",
-                           backend, "--size", SIZE, "--print-fps", "--quit-after", str(seconds)],
-                          env=env, capture_output=True, text=True, timeout=seconds + 300)
+    stop = threading.Event()
+    dragger = threading.Thread(target=_drag, args=(env, stop), daemon=True) if drag else None
+    if dragger is not None:  # starts pressing once the window is up (after its first second)
+        threading.Timer(3.0, dragger.start).start()
+    try:
+        done = subprocess.run([sys.executable, "-m", "engine.cli", "run", str(scene),
+                               "--backend", backend, "--size", SIZE, "--print-fps",
+                               "--quit-after", str(seconds)],
+                              env=env, capture_output=True, text=True, timeout=seconds + 300)
+    finally:
+        stop.set()
     if done.returncode != 0:
         raise RuntimeError(done.stderr.strip().splitlines()[-1])
     samples = [float(line.split()[1]) for line in done.stdout.splitlines()
                if line.startswith("fps ") and not line.startswith("fps median")]
-    kept = samples[2:]
+    kept = samples[4:] if drag else samples[2:]  # dragging starts 3 s in
     used = next((line for line in done.stderr.splitlines() if "using the" in line), "")
     return (statistics.median(kept) if kept else float("nan")), len(kept), used
 
 
-def bench_fps(scene: Path, backend: str, frames: int) -> dict:
+def bench_fps(scene: Path, backend: str, frames: int, orbit: bool = False) -> dict:
     done = subprocess.run([sys.executable, "-m", "engine.cli", "bench", str(scene), "--backend",
-                           backend, "--size", SIZE, "--frames", str(frames), "--json"],
+                           backend, "--size", SIZE, "--frames", str(frames), "--json",
+                           *(["--orbit", "0.5", "--no-readback"] if orbit else [])],
                           capture_output=True, text=True, timeout=1200)
     if done.returncode != 0:
         raise RuntimeError(done.stderr.strip())
@@ -67,6 +100,8 @@ def main() -> int:
     parser.add_argument("scenes", nargs="*", type=Path)
     parser.add_argument("--seconds", type=float, default=14.0)
     parser.add_argument("--backends", default="gl,soft")
+    parser.add_argument("--drag", action="store_true",
+                        help="drag the mouse the whole time (a moving camera)")
     args = parser.parse_args()
     scenes = list(args.scenes)
     tmp = tempfile.TemporaryDirectory()
@@ -82,8 +117,8 @@ def main() -> int:
     try:
         for scene in scenes:
             for backend in args.backends.split(","):
-                fps, sampled, used = window_fps(scene, backend, args.seconds, env)
-                bench = bench_fps(scene, backend, 30 if backend == "soft" else 100)
+                fps, sampled, used = window_fps(scene, backend, args.seconds, env, args.drag)
+                bench = bench_fps(scene, backend, 30 if backend == "soft" else 100, args.drag)
                 rows.append((scene, backend, fps, sampled, bench, used))
                 print(f"{scene}: {backend}: window {fps:.1f} FPS, bench {bench['fps_mean']:.1f}"
                       f" FPS ({used})", file=sys.stderr, flush=True)

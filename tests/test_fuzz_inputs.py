@@ -573,3 +573,21 @@ def test_sizes_whose_squares_overflow_or_underflow_are_refused(tmp_path, capsys,
                                      .replace("5e-324", "1e-100").replace("-300", "-100")
                                      for a in argv[1:]), str(tmp_path / "o.3d")]) == 0
     assert np.isfinite(parse_obj((tmp_path / "o.3d").read_text()).positions).all()
+
+
+def test_the_depth_limit_holds_after_a_gl_context_too(gl):
+    """Mesa's llvmpipe loads the system's libxml2, after which lxml's own depth limit no longer
+    answers: the reader's limit must not depend on whether a GL context came first."""
+    import subprocess
+    import sys
+
+    code = ("import moderngl; moderngl.create_standalone_context(backend='egl')\n"
+            "from engine.io.scene_xml import parse_scene\n"
+            "from engine.core.errors import FormatError\n"
+            "text = '<world>' + '<models>' * 256 + '</models>' * 256 + '</world>'\n"
+            "try:\n    parse_scene(text, 'deep.xml')\nexcept FormatError as exc:\n"
+            "    print(exc)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "nested more than 256 deep" in done.stdout

@@ -18,7 +18,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from engine.core.frame import RenderOptions, lines_clip_matrix
+from engine.core.frame import RenderOptions, lines_clip_matrix, paths_clip_matrices
 from engine.ecs import load_scene
 from engine.ecs.frame import build_frame, choose_lods
 from engine.io import write_3d
@@ -129,8 +129,8 @@ def test_no_jitter_of_an_animated_object_far_away(folder, request, backend):
 
 def test_frame_data_is_camera_relative_and_translation_invariant(folder):
     """What the backends receive: model matrices minus the eye, the view's rotation, the
-    visible set, the chosen levels of detail and the overlay lines' float32 clip coordinates
-    are those of the scene at the origin."""
+    visible set, the chosen levels of detail and the paths' and overlay lines' float32 clip
+    coordinates are those of the scene at the origin."""
     home = load(folder, world((0, 0, 0)), "home.xml")
     far = load(folder, world(FAR[1]), "far.xml")
     options = RenderOptions(axes=False, curves=True)
@@ -149,7 +149,18 @@ def test_frame_data_is_camera_relative_and_translation_invariant(folder):
         rel_h[:, :3, 3] -= fh.camera_position
         rel_f[:, :3, 3] -= ff.camera_position
         assert np.allclose(rel_h, rel_f, atol=1e-7, rtol=0)
-    assert len(fh.overlays) == len(ff.overlays) > 0
+    assert len(fh.paths) == len(ff.paths) > 0
+    for dh, df in zip(fh.paths, ff.paths):  # each path draw as the backends transform it
+        assert np.array_equal(dh.which, df.which) and np.array_equal(dh.level, df.level)
+        clips = []
+        for frame, draw in ((fh, dh), (ff, df)):
+            points, rows, _ = draw.vertices()
+            m32 = paths_clip_matrices(frame, draw.frames)[draw.frame_of[rows]]
+            p32 = np.c_[points, np.ones(len(points))].astype(np.float32)
+            clip = np.einsum("nij,nj->ni", m32, p32)
+            clips.append(clip[:, :2] / clip[:, 3:])
+        assert np.abs(clips[0] - clips[1]).max() * SIZE[1] / 2 <= 1e-3  # pixels
+    assert len(fh.overlays) == len(ff.overlays)
     for lh, lf in zip(fh.overlays, ff.overlays):  # each line set as the backends transform it
         clips = []
         for frame, lines in ((fh, lh), (ff, lf)):

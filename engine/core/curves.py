@@ -125,29 +125,59 @@ class CurveSet:
         every = np.arange(len(self))
         return self.evaluate_at(every, phases(t, self.periods))
 
-    def polyline(self, rel_error: float = 2e-4, max_per_segment: int = 1024):
-        """Sample phases for drawing every loop as a closed polyline whose chords stay within
-        ``rel_error`` times the loop's size of the curve.
+    def _bends(self):
+        """Per segment of every loop (G = all segments): owning loop (G,), index in its loop (G,),
+        cubic coefficients (G, 4, 3), the largest norm of the second derivative (G,) and the
+        loop's size (C,).  A segment's P'' = 6 a0 lt + 2 a1 is linear in lt, so its largest
+        norm is at an end.  Computed once."""
+        if not hasattr(self, "_bend_cache"):
+            seg_curve = np.repeat(np.arange(len(self)), self.counts)
+            seg = np.arange(len(seg_curve)) - np.repeat(self.offsets, self.counts)
+            windows = self._windows[self._padded_start[seg_curve] + seg]  # (G, 4, 3)
+            coeff = np.matmul(CATMULL_ROM, windows)  # (4, 4) @ each (4, 3)
+            end0, end1 = 2 * coeff[:, 1], 6 * coeff[:, 0] + 2 * coeff[:, 1]
+            bend = np.sqrt(np.maximum(np.einsum("gk,gk->g", end0, end0),
+                                      np.einsum("gk,gk->g", end1, end1)))
+            size = (np.maximum.reduceat(self.points, self.offsets, axis=0)
+                    - np.minimum.reduceat(self.points, self.offsets, axis=0)).max(axis=1)
+            self._bend_cache = seg_curve, seg, coeff, bend, size
+        return self._bend_cache
 
-        A segment's second derivative is linear in lt (P'' = 6 a0 lt + 2 a1), so its largest norm
-        m is at an end, and n uniform pieces deviate at most m / (8 n^2): each segment gets
-        n = ceil(sqrt(m / (8 rel_error size))) pieces (1 for a straight one).
+    def bezier_hulls(self) -> np.ndarray:
+        """(G, 4, 3) each segment's Bezier control points P1, P1 + (P2 - P0)/6, P2 - (P3 - P1)/6,
+        P2: the segment, and every chord between points of it, lies in their convex hull."""
+        seg_curve, seg = self._bends()[:2]
+        w = self._windows[self._padded_start[seg_curve] + seg]
+        return np.stack([w[:, 1], w[:, 1] + (w[:, 2] - w[:, 0]) / 6.0,
+                         w[:, 2] - (w[:, 3] - w[:, 1]) / 6.0, w[:, 2]], axis=1)
+
+    def pieces(self, rel_error: float = 2e-4, max_per_segment: int = 1024) -> np.ndarray:
+        """(G,) chords per segment for a polyline within ``rel_error`` times each loop's size of
+        the curve: n uniform pieces deviate at most m / (8 n^2) (m: the segment's largest
+        second derivative), so n = ceil(sqrt(m / (8 rel_error size))), 1 for a straight one."""
+        seg_curve, _, _, bend, size = self._bends()
+        tol = rel_error * np.maximum(size, 1e-300)[seg_curve]
+        return np.clip(np.ceil(np.sqrt(bend / (8 * tol))), 1, max_per_segment).astype(np.int64)
+
+    def chord_error(self, pieces: np.ndarray) -> np.ndarray:
+        """(C,) the largest gap, per loop, between the curve and its polyline of ``pieces``
+        chords per segment: the bound m / (8 n^2) above, in the loops' own units."""
+        bend = self._bends()[3]
+        return np.maximum.reduceat(bend / (8.0 * pieces.astype(np.float64) ** 2), self.offsets)
+
+    def polyline(self, rel_error: float = 2e-4, max_per_segment: int = 1024, pieces=None):
+        """Sample phases for drawing every loop as a closed polyline whose chords stay within
+        ``rel_error`` times the loop's size of the curve (or with ``pieces`` chords per
+        segment, as :meth:`pieces` gives).
 
         Returns (curve (S,), phase (S,), count per loop (C,), points (S, 3)) with each loop's
         samples in order; the points are evaluated from the segments' coefficients directly.
         """
         if not len(self):
             return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
-        seg_curve = np.repeat(np.arange(len(self)), self.counts)
-        seg = np.arange(len(seg_curve)) - np.repeat(self.offsets, self.counts)
-        windows = self._windows[self._padded_start[seg_curve] + seg]  # (G, 4, 3)
-        coeff = np.einsum("ij,gjk->gik", CATMULL_ROM, windows)
-        bend = np.maximum(np.linalg.norm(2 * coeff[:, 1], axis=1),
-                          np.linalg.norm(6 * coeff[:, 0] + 2 * coeff[:, 1], axis=1))
-        size = (np.maximum.reduceat(self.points, self.offsets, axis=0)
-                - np.minimum.reduceat(self.points, self.offsets, axis=0)).max(axis=1)
-        tol = rel_error * np.maximum(size, 1e-300)[seg_curve]
-        pieces = np.clip(np.ceil(np.sqrt(bend / (8 * tol))), 1, max_per_segment).astype(np.int64)
+        seg_curve, seg, coeff, _, _ = self._bends()
+        if pieces is None:
+            pieces = self.pieces(rel_error, max_per_segment)
         k = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
         curve = np.repeat(seg_curve, pieces)
         lt = k / np.repeat(pieces, pieces)

@@ -8,7 +8,9 @@ what makes the soft-vs-gl agreement tests meaningful.
                             (mesh, texture) pair; materials (n, 13) float64 = diffuse rgb,
                             ambient rgb, specular rgb, emissive rgb, shininess; ids (n,) uint32
     Lines.points          : (2K, 3) float64 segment end points in world space, colours (K, 3);
-                            FrameData.overlays is a tuple of them (axes, paths, normals)
+                            FrameData.overlays is a tuple of them (axes, near paths, normals)
+    paths                 : PathDraw (engine.core.paths): loops uploaded once in their own
+                            frames, with a level and a world-from-strip matrix per drawn loop
     bounds                : (n, 4) float64 spheres (centre, radius) drawn as three great circles
                             each in BOUNDS_COLOR (the gl backend instances one unit set)
     lights                : LightData arrays, world space (unaffected by group transforms)
@@ -86,8 +88,7 @@ class Batch:
 class Lines:
     """Line segments.  ``key``, when not None, promises that a later Lines with the same key
     holds the same segments: a backend may keep them uploaded and, while the camera and the
-    viewport stay put, keep their rasterized pixels too (the solar system's 514 000 static path
-    segments cost a software GL more than everything else in the frame)."""
+    viewport stay put, keep their rasterized pixels too (as for a keyed PathDraw)."""
 
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (2K, 3)
     colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (K, 3)
@@ -132,6 +133,17 @@ def lines_clip_matrix(frame: FrameData, anchor: np.ndarray, remap=REVERSED_Z) ->
     shift = np.eye(4)
     shift[:3, 3] = np.asarray(anchor, np.float64) - np.asarray(frame.camera_position, np.float64)
     return (depth_projection(frame.projection, remap) @ view @ shift).astype(np.float32)
+
+
+def paths_clip_matrices(frame: FrameData, frames: np.ndarray, remap=REVERSED_Z) -> np.ndarray:
+    """(k, 4, 4) float32 clip-from-strip matrices of path strips with world-from-strip
+    ``frames``: the translations taken relative to the camera in float64 first, as for
+    models, so the float32 product keeps each strip to its own size."""
+    view = frame.view.copy()
+    view[:3, 3] = 0.0
+    local = np.array(frames, np.float64)
+    local[:, :3, 3] -= np.asarray(frame.camera_position, np.float64)
+    return ((depth_projection(frame.projection, remap) @ view) @ local).astype(np.float32)
 
 
 def great_circles(segments: int = BOUNDS_SEGMENTS) -> np.ndarray:
@@ -188,6 +200,7 @@ class FrameData:
     bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     shading: str = "phong"            # RenderOptions.shading
     texture_filter: str = "trilinear"  # RenderOptions.texture_filter
+    paths: tuple = ()       # of engine.core.paths.PathDraw, drawn with the overlays
 
     @property
     def clip_from_world(self) -> np.ndarray:

@@ -33,9 +33,9 @@ def _libc():
         return ctypes.CDLL("libc.so.6")
     except OSError:
         pass
-    import ctypes.util  # imports subprocess and more: only off glibc
+    from ctypes.util import find_library  # imports subprocess and more: only off glibc
 
-    name = ctypes.util.find_library("c")
+    name = find_library("c")
     try:
         return ctypes.CDLL(name) if name else None
     except OSError:

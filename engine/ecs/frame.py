@@ -1,4 +1,5 @@
-"""Scene -> FrameData: the visible models batched by (mesh, texture), the lights, the overlays.
+"""Scene -> FrameData: the visible models batched by (mesh, texture), the lights, the paths, the
+overlays.
 
 Runs after ``Scene.update(t)``: it reads the culling result and the world matrices and makes no
 esper queries per frame (lights and curve geometry are collected once per scene and cached).
@@ -10,18 +11,16 @@ import itertools
 
 import numpy as np
 
-from engine.core.curves import CurveSet
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
 from engine.core.normals import directions
+from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres, stretch,
+                               strip_frames)
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import static_step_matrix
 
 AXIS_LENGTH = 100_000.0
 CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white
 NORMALS_COLOR = (0.0, 0.0, 1.0)
-#: Largest gap between a drawn path and the exact curve, relative to the path's size: about 0.2
-#: pixels for a path filling a 1000-pixel view.
-PATH_ERROR = 2e-4
 _PATH_KEYS = itertools.count()  # a fresh key per scene's path overlay
 _KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
@@ -34,10 +33,12 @@ def axes_lines() -> Lines:
     return Lines(pts, np.eye(3), key="axes", pivot=(0.0, 0.0, 0.0))  # exact about the origin
 
 
-class _CurveOverlay:
-    """Every Catmull-Rom path, sampled once in the frame it is defined in: the parent's world
-    matrix times the static steps that precede it in its <transform> (the original drew it with
-    the parent's matrix only, losing a preceding rotate or scale)."""
+class _PathOverlay:
+    """Every Catmull-Rom path as geometry (engine.core.paths): sampled once at every level in the
+    frame it is defined in -- the parent's world matrix times the static steps that precede it
+    in its <transform> (the original drew it with the parent's matrix only, losing a preceding
+    rotate or scale) -- and per frame culled, given a level and a matrix each.  Paths whose
+    frame moves get new matrices each frame; the others' are computed once."""
 
     def __init__(self, scene):
         arrays = scene.arrays
@@ -56,62 +57,70 @@ class _CurveOverlay:
                 prefix = prefix @ static_step_matrix(step)
         self.rows = np.array(rows, dtype=np.int64)
         self.prefix = np.array(prefixes).reshape(-1, 4, 4)
-        if loops:
-            curves = CurveSet(loops, periods)
-            which, _, n, self.samples = curves.polyline(PATH_ERROR)    # samples (S, 3) local
-            self.owner = which
-            nxt = np.arange(len(which)) + 1
-            ends = np.cumsum(n) - 1
-            nxt[ends] = ends - n + 1                                     # close each loop
-            self.next = nxt
-        else:
-            self.samples = np.zeros((0, 3))
+        self.paths = build_levels(loops, periods, key=("paths", next(_PATH_KEYS)),
+                                  color=CURVE_COLOR)
+        parent = arrays.parent[self.rows]
+        moving = (parent >= 0) & arrays.dynamic[np.maximum(parent, 0)]
+        self.moving_loops = np.flatnonzero(moving)
+        chunk_moves = moving[self.paths.chunk_loop]
+        self.moving, self.static = np.flatnonzero(chunk_moves), np.flatnonzero(~chunk_moves)
+        self._frames = None  # (C, 4, 4) world-from-strip of every loop, the static ones kept
+        self._camera, self._chosen = None, None  # the static chunks' choice and its camera
 
-    def lines(self, arrays) -> tuple[Lines, Lines]:
-        """World-space segments as (paths in static frames, keyed: transformed once; paths in
-        moving frames, recomputed every frame)."""
-        if not len(self.samples):
-            return Lines(), Lines()
-        if not hasattr(self, "_static"):
-            world = self._transform(arrays, np.arange(len(self.rows)))
-            parent = arrays.parent[self.rows]
-            moving = (parent >= 0) & arrays.dynamic[np.maximum(parent, 0)]
-            self._moving = np.flatnonzero(moving)
-            self._moving_samples = np.flatnonzero(moving[self.owner])
-            # a moving sample's successor, as an index into the moving samples (same path)
-            self._moving_next = np.searchsorted(self._moving_samples,
-                                                self.next[self._moving_samples])
-            still = np.flatnonzero(~moving[self.owner])
-            self._static = self._segments(world[still], world[self.next[still]],
-                                          key=("paths", next(_PATH_KEYS)))
-        if not len(self._moving):
-            return self._static, Lines()
-        world = self._transform(arrays, self._moving)  # the moving samples only, in order
-        return self._static, self._segments(world, world[self._moving_next])
-
-    @staticmethod
-    def _segments(start: np.ndarray, end: np.ndarray, key=None) -> Lines:
-        """Segments from each of ``start`` to the matching ``end`` (the next sample of its
-        closed path), all in the path colour."""
-        pts = np.empty((2 * len(start), 3))
-        pts[0::2], pts[1::2] = start, end
-        # one colour for all: a read-only broadcast view, not a (K, 3) copy
-        return Lines(pts, np.broadcast_to(np.asarray(CURVE_COLOR), (len(start), 3)), key)
-
-    def _transform(self, arrays, curves: np.ndarray) -> np.ndarray:
-        """World positions of the samples of ``curves`` (indices), in sample order."""
-        parent = arrays.parent[self.rows[curves]]
+    def _strip_frames(self, arrays, loops: np.ndarray) -> np.ndarray:
+        parent = arrays.parent[self.rows[loops]]
         frames = np.where((parent >= 0)[:, None, None], arrays.world[np.maximum(parent, 0)],
-                          np.eye(4)) @ self.prefix[curves]
-        mine = np.isin(self.owner, curves)
-        local = np.searchsorted(curves, self.owner[mine])  # curves is sorted
-        pts = self.samples[mine]
-        out = np.empty_like(pts)
-        for i in range(3):  # row by row: gathers of (S,) columns, not of (S, 3, 4) matrices
-            out[:, i] = frames[local, i, 3]
-            for j in range(3):
-                out[:, i] += frames[local, i, j] * pts[:, j]
-        return out
+                          np.eye(4)) @ self.prefix[loops]
+        return strip_frames(self.paths, frames, loops)
+
+    def _spheres(self, chunks):
+        return chunk_spheres(self.paths, chunks, self._frames, self.paths.chunk_loop[chunks],
+                             self._scale)
+
+    def draws(self, arrays, view, projection, eye, height: int, lod: bool):
+        """(PathDraws: the static chunks, keyed, then the moving ones; Lines: the chunks too
+        near the camera for float32, in world space).  The static chunks' spheres are computed
+        once, their choice kept while the camera and the view size stay."""
+        if not len(self.paths):
+            return (), Lines()
+        if self._frames is None:
+            self._frames = self._strip_frames(arrays, np.arange(len(self.rows)))
+            self._scale = stretch(self._frames)
+            self._static_spheres = self._spheres(self.static)
+        camera = (view.tobytes(), projection.tobytes(), eye.tobytes(), height, lod)
+        if camera != self._camera:
+            self._camera = camera
+            self._chosen = choose_levels(self.paths, self._static_spheres, view, projection,
+                                         eye, height, lod)
+        parts = [(*self._chosen, self.paths.key)]
+        if len(self.moving):
+            self._frames = self._frames.copy()  # a keyed draw's frames stay as they were
+            self._frames[self.moving_loops] = self._strip_frames(arrays, self.moving_loops)
+            self._scale = self._scale.copy()
+            self._scale[self.moving_loops] = stretch(self._frames[self.moving_loops])
+            parts.append((*choose_levels(self.paths, self._spheres(self.moving), view,
+                                         projection, eye, height, lod), None))
+        draws, close = [], []
+        for which, level, near, key in parts:
+            far = ~near
+            if far.any():
+                draws.append(PathDraw(self.paths, which[far], level[far], self._frames,
+                                      self.paths.chunk_loop[which[far]], key))
+            if near.any():
+                close.append(PathDraw(self.paths, which[near], level[near], self._frames,
+                                      self.paths.chunk_loop[which[near]]).world_segments())
+        if not close:
+            return tuple(draws), Lines()
+        return tuple(draws), _segments(np.concatenate([c[0] for c in close]),
+                                       np.concatenate([c[1] for c in close]))
+
+
+def _segments(start: np.ndarray, end: np.ndarray) -> Lines:
+    """World segments from each of ``start`` to the matching ``end``, all in the path colour."""
+    pts = np.empty((2 * len(start), 3))
+    pts[0::2], pts[1::2] = start, end
+    # one colour for all: a read-only broadcast view, not a (K, 3) copy
+    return Lines(pts, np.broadcast_to(np.asarray(CURVE_COLOR), (len(start), 3)))
 
 
 def _normal_lines(scene, visible: np.ndarray) -> Lines:
@@ -225,13 +234,16 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
                              arrays.model_entity[models].astype(np.uint32),
                              scene.meshes.two_sided[handle]))
 
-    overlays = []
+    view, projection = scene.view_matrix(), scene.projection_matrix(width / height)
+    eye = np.asarray(scene.camera.position, np.float64)
+    overlays, paths = [], ()
     if options.axes:
         overlays.append(cache.setdefault("axes", axes_lines()))
     if options.curves:
         if "curves" not in cache:
-            cache["curves"] = _CurveOverlay(scene)
-        overlays.extend(cache["curves"].lines(arrays))
+            cache["curves"] = _PathOverlay(scene)
+        paths, near = cache["curves"].draws(arrays, view, projection, eye, height, options.lod)
+        overlays.append(near)
     bounds = np.zeros((0, 4))
     if options.bounds:
         bounds = arrays.spheres[len(arrays.entity) + visible]
@@ -239,13 +251,10 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     if options.normals:
         overlays.append(_normal_lines(scene, visible))
 
-    aspect = width / height
     return FrameData(
-        width=width, height=height, view=scene.view_matrix(),
-        projection=scene.projection_matrix(aspect),
-        camera_position=np.asarray(scene.camera.position, np.float64),
+        width=width, height=height, view=view, projection=projection, camera_position=eye,
         lights=lights, batches=batches,
-        overlays=tuple(o for o in overlays if len(o.colors)),
+        overlays=tuple(o for o in overlays if len(o.colors)), paths=paths,
         filled=filled, lit=lit, cull_back=options.cull_back, bounds=bounds,
         shading=options.shading, texture_filter=options.texture_filter,
     )

@@ -89,6 +89,12 @@ def to_bytes(source: str | bytes | bytearray | memoryview) -> bytes:
     return bytes(source)
 
 
+#: An element 257 levels down.  libxml2 refuses those itself, but which libxml2 answers depends
+#: on the process: once Mesa's llvmpipe has loaded the system's (through LLVM), lxml's parser
+#: accepts them, so the same file was an error before the first GL context and not after.
+_TOO_DEEP = "boolean(/*" + "/*" * 256 + ")"
+
+
 def parse_xml(data: bytes, name: str) -> etree._Element:
     """Parse XML bytes safely and return the root element.
 
@@ -109,6 +115,9 @@ def parse_xml(data: bytes, name: str) -> etree._Element:
             message = "elements are nested more than 256 deep"
         raise FormatError(f"malformed XML: {message}",
                           SourcePos(name, line or 0, column or 0)) from None
+    if root.xpath(_TOO_DEEP):  # libxml2's own limit is not to be relied on: see _TOO_DEEP
+        raise FormatError("malformed XML: elements are nested more than 256 deep",
+                          SourcePos(name))
     info = root.getroottree().docinfo
     if info.doctype or info.internalDTD is not None or info.externalDTD is not None:
         # The prolog scan missed it (after a comment holding a '<name', or in UTF-16 without a

@@ -128,7 +128,7 @@ def _us(seconds: float) -> str:
 
 def markdown(result: dict) -> str:
     """The section's text: the measure, then the uniform and the adaptive table."""
-    from engine.ecs.frame import PATH_ERROR
+    from engine.core.paths import PATH_ERROR
 
     parts = [
         ("Each chord of the drawn polyline stands in for the arc of the exact curve between its "

@@ -179,7 +179,8 @@ class GLBackend(Backend):
             self._overlays = LineSets(ctx, self.width, self.height, self._program("lines"),
                                       self.depth_mode)
         keyed = [lines for lines in frame.overlays if lines.key is not None]
-        cached = self._overlays.draw_keyed(keyed, frame)
+        keyed_paths = [draw for draw in frame.paths if draw.key is not None]
+        cached = self._overlays.draw_keyed(keyed, keyed_paths, frame)
         self.fbo.use()
         self.fbo.clear(*frame.clear_color, 1.0, depth=self.depth_mode.clear)
         ctx.viewport = (0, 0, self.width, self.height)
@@ -228,14 +229,19 @@ class GLBackend(Backend):
             vao.release()
             ibuf.release()
         ctx.wireframe = False
-        if cached:
+        if cached == "cached":
             self._overlays.composite(self.fbo_lines)
         unkeyed = [lines for lines in frame.overlays if lines.key is None]
-        if unkeyed:
+        moving = [draw for draw in frame.paths if draw.key is None]
+        if unkeyed or moving or cached == "direct":
             self.fbo_lines.use()
             ctx.disable(moderngl.CULL_FACE)
+            if cached == "direct":
+                self._overlays.draw_direct(keyed, keyed_paths, frame)
             for lines in unkeyed:
                 self._overlays.draw_unkeyed(lines, frame)
+            for draw in moving:
+                self._overlays.draw_path(draw, frame)
         if len(frame.bounds):
             self._draw_bounds(frame)
         ctx.finish()

@@ -1,23 +1,26 @@
-"""Overlay lines for the GL backend: keyed line sets stay uploaded, and their pixels stay drawn.
+"""Overlay lines for the GL backend: keyed line sets and path draws stay uploaded, and their
+pixels stay drawn while the view stays.
 
-A Lines with a ``key`` promises unchanged segments (FrameData docs).  Such sets are uploaded once,
-relative to their anchor (Lines.anchor, as the soft backend transforms them; a set the camera
-is too close to for that is uploaded camera-relative for each redraw instead), and drawn into a private colour
-+ depth target; while the view, projection, camera position and viewport stay the same, that
-target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
+A Lines or PathDraw with a ``key`` promises unchanged segments (FrameData docs).  Line sets are
+uploaded once, relative to their anchor (Lines.anchor, as the soft backend transforms them; a
+set the camera is too close to for that is uploaded camera-relative for each redraw instead);
+keyed sets and path draws are drawn into a private colour + depth target; while the view,
+projection, camera position, viewport and path levels stay the same, that target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
 depth passes the frame's depth test (as the lines themselves would, ties included, since
 they were rasterized with the same transform) -- the picture of drawing the segments again, for
-the price of a screen of texel fetches.  On llvmpipe the 514 000 static path segments of the
-solar system take ~130 ms to draw and the pass a few.
+the price of a screen of texel fetches.  When the view changed in the frame before as well (a
+camera in motion), the keyed sets are drawn straight into the frame instead: a target redrawn
+every frame only adds its clear and its composite.
 
-Lines without a key are uploaded and drawn each frame, after the triangles.
+Lines without a key are uploaded and drawn each frame, after the triangles; path draws go
+through PathStrips (gl/paths.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from engine.core.frame import lines_clip_matrix
+from engine.core.frame import Lines, lines_clip_matrix
 
 
 COMPOSITE_VERTEX = """
@@ -55,6 +58,10 @@ class LineSets:
         self._uploaded: dict = {}   # key -> (vbo, vao, origin)
         self._target = None         # (framebuffer, colour, depth), made on first use
         self._state = None          # what the target's pixels were drawn for
+        self._moved = False         # the view changed in the frame before
+        from engine.backends.gl.paths import PathStrips
+
+        self.paths = PathStrips(ctx)
 
     def _upload(self, lines, anchor):
         """Buffers of positions relative to ``anchor`` and of colours, their vertex array."""
@@ -73,44 +80,68 @@ class LineSets:
         self.program["view_projection"].write(matrix.T.tobytes())
         vao.render(moderngl.LINES)
 
-    def draw_keyed(self, keyed, frame) -> bool:
-        """Bring the cached target up to date for the keyed sets and this view; False when
-        there is nothing keyed."""
+    def draw_keyed(self, keyed, keyed_paths, frame) -> str:
+        """Bring the cached target up to date for the keyed line sets and path draws and this
+        view: "cached" (composite it after the triangles), "direct" (the view keeps moving:
+        call :meth:`draw_direct` after the triangles) or "" (nothing keyed)."""
         import moderngl
 
-        if not keyed:
-            return False
+        if not keyed and not keyed_paths:
+            self._moved = False
+            return ""
         clear = tuple(frame.clear_color)
-        state = (tuple(lines.key for lines in keyed), frame.view.tobytes(),
-                 frame.projection.tobytes(), frame.camera_position.tobytes(), clear)
-        if state != self._state:
-            keys = set(state[0])
-            for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
-                self._free(*self._uploaded.pop(key))
-            if self._target is None:
-                colour = self.ctx.texture((self.width, self.height), 4)
-                depth = self.ctx.depth_texture((self.width, self.height))
-                self.depth.prepare(depth, self.width, self.height)
-                depth.compare_func = ""  # read as values, not as a shadow comparison
-                self._target = (self.ctx.framebuffer([colour], depth), colour, depth)
-            fbo = self._target[0]
-            fbo.use()
-            self.ctx.viewport = (0, 0, self.width, self.height)
-            fbo.clear(*clear, 1.0, depth=self.depth.clear)
-            self.ctx.enable(moderngl.DEPTH_TEST)
-            self.ctx.disable(moderngl.CULL_FACE)
-            self.ctx.depth_func = self.depth.func
-            for lines in keyed:
-                anchor, own = lines.anchor(frame.camera_position)
-                if not own:  # the camera is close: camera-relative, for this redraw only
-                    self.draw_unkeyed(lines, frame)
-                    continue
-                if lines.key not in self._uploaded:
-                    self._uploaded[lines.key] = self._upload(lines, anchor)
-                _, vao, anchor = self._uploaded[lines.key]
-                self._render(vao, frame, anchor)
-            self._state = state
-        return True
+        state = (tuple(lines.key for lines in keyed),
+                 tuple((d.key, d.which.tobytes(), d.level.tobytes()) for d in keyed_paths),
+                 frame.view.tobytes(), frame.projection.tobytes(),
+                 frame.camera_position.tobytes(), clear)
+        if state == self._state:
+            self._moved = False
+            return "cached"
+        keys = set(state[0])
+        for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
+            self._free(*self._uploaded.pop(key))
+        if self._moved:
+            self._state = None  # the target no longer holds this view
+            return "direct"
+        self._moved = True
+        if self._target is None:
+            colour = self.ctx.texture((self.width, self.height), 4)
+            depth = self.ctx.depth_texture((self.width, self.height))
+            self.depth.prepare(depth, self.width, self.height)
+            depth.compare_func = ""  # read as values, not as a shadow comparison
+            self._target = (self.ctx.framebuffer([colour], depth), colour, depth)
+        fbo = self._target[0]
+        fbo.use()
+        self.ctx.viewport = (0, 0, self.width, self.height)
+        fbo.clear(*clear, 1.0, depth=self.depth.clear)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.depth_func = self.depth.func
+        self.draw_direct(keyed, keyed_paths, frame)
+        self._state = state
+        return "cached"
+
+    def draw_direct(self, keyed, paths, frame) -> None:
+        """Keyed line sets (kept uploaded) and path draws into the bound framebuffer."""
+        for lines in keyed:
+            anchor, own = lines.anchor(frame.camera_position)
+            if not own:  # the camera is close: camera-relative, for this redraw only
+                self.draw_unkeyed(lines, frame)
+                continue
+            if lines.key not in self._uploaded:
+                self._uploaded[lines.key] = self._upload(lines, anchor)
+            _, vao, anchor = self._uploaded[lines.key]
+            self._render(vao, frame, anchor)
+        for draw in paths:
+            self.draw_path(draw, frame)
+
+    def draw_path(self, draw, frame) -> None:
+        if not self.paths.render(draw, frame, self.depth.matrix):  # no indirect draws here
+            start, end = draw.world_segments()
+            pts = np.empty((2 * len(start), 3))
+            pts[0::2], pts[1::2] = start, end
+            color = np.broadcast_to(np.asarray(draw.paths.color), (len(start), 3))
+            self.draw_unkeyed(Lines(pts, color), frame)
 
     def composite(self, fbo) -> None:
         """Into ``fbo`` (colour + depth, depth test on): the cached segments' pixels."""
@@ -136,6 +167,7 @@ class LineSets:
             buffer.release()
 
     def release(self) -> None:
+        self.paths.release()
         self._quad.release()
         self._composite.release()
         for uploaded in self._uploaded.values():

@@ -19,7 +19,9 @@ from engine.backends.soft.raster import (
 )
 from engine.backends.soft.shading import combine, shade, vertex_colors
 from engine.core.depth import CLEAR_DEPTH, depth_projection
-from engine.core.frame import BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix
+from engine.core.frame import (BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix,
+                               paths_clip_matrices)
+from engine.core.paths import transform_rows
 from engine.core.transforms import cofactor3
 
 log = logging.getLogger("engine.backends")
@@ -116,6 +118,12 @@ class SoftBackend(Backend):
             ph = (np.concatenate([p32, np.ones((len(p32), 1), np.float32)], axis=1)
                   @ m32.T).astype(np.float64)
             self._lines(ph[0::2], ph[1::2], lines.colors, None)
+        for draw in frame.paths:  # the gl backend's strips: float32, one matrix per strip
+            points, rows, starts = draw.vertices()
+            clip = transform_rows(paths_clip_matrices(frame, draw.frames), draw.frame_of[rows],
+                                  points.astype(np.float32), 4).astype(np.float64)
+            self._lines(clip[starts], clip[starts + 1],
+                        np.broadcast_to(np.asarray(draw.paths.color), (len(starts), 3)), None)
         if len(frame.bounds):  # the gl backend's instanced bounds, computed the same way
             clip = bounds_clip(frame).astype(np.float64)
             self._lines(clip[0::2], clip[1::2],
