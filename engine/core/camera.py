@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 
-from engine.core.normals import directions
 
 
 #: An up vector within this (relative) of the view direction counts as parallel to it.
@@ -28,26 +27,48 @@ def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
     * a zero ``up`` (the XML refuses it) counts as +Y.
     """
     eye = np.asarray(eye, dtype=np.float64)
-    forward = np.asarray(target, dtype=np.float64) - eye
-    (f,), (aimed,) = directions(forward)  # of any length: no overflow in the norm
-    if not aimed:
-        f = np.array([0.0, 0.0, -1.0])
-    (u,), (upright,) = directions(up)
-    if not upright:
-        u = np.array([0.0, 1.0, 0.0])
-    side = np.cross(f, u)
-    if np.linalg.norm(side) <= PARALLEL:
+    ex, ey, ez = (float(v) for v in eye)
+    tx, ty, tz = (float(v) for v in np.asarray(target, dtype=np.float64).reshape(3))
+    f = _unit((tx - ex, ty - ey, tz - ez))  # of any length: no overflow in the norm
+    if f is None:
+        f = (0.0, 0.0, -1.0)
+    u = _unit(tuple(float(v) for v in np.asarray(up, dtype=np.float64).reshape(3)))
+    if u is None:
+        u = (0.0, 1.0, 0.0)
+    side = _cross(f, u)
+    if math.sqrt(_dot(side, side)) <= PARALLEL:
         # Moving the eye by e d turns f by about -e d, so side ~ -e d x u and the screen's up
         # (side x f) tends to sign(u . f) times the part of d across f.
-        d = np.array([1.0, 0.0, 0.0]) if abs(f[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
-        u = d if u @ f >= 0 else -d
-        side = np.cross(f, u)
-    s = side / np.linalg.norm(side)
-    u = np.cross(s, f)
-    view = np.eye(4)
-    view[0, :3], view[1, :3], view[2, :3] = s, u, -f
+        d = (1.0, 0.0, 0.0) if abs(f[2]) > 0.9 else (0.0, 0.0, 1.0)
+        u = d if _dot(u, f) >= 0 else tuple(-c for c in d)
+        side = _cross(f, u)
+    length = math.sqrt(_dot(side, side))
+    s = tuple(c / length for c in side)
+    u = _cross(s, f)
+    view = np.array([[s[0], s[1], s[2], 0.0], [u[0], u[1], u[2], 0.0],
+                     [-f[0], -f[1], -f[2], 0.0], [0.0, 0.0, 0.0, 1.0]])
     view[:3, 3] = -view[:3, :3] @ eye
     return view
+
+
+def _unit(v: tuple) -> tuple | None:
+    """``v`` scaled to unit length (divided by its largest component first, so squaring
+    neither overflows nor underflows: engine.core.normals.directions for one vector, in
+    scalar arithmetic -- a view matrix is made every frame); None for a zero or non-finite v."""
+    big = max(abs(c) for c in v)
+    if not (big > 0 and math.isfinite(big)) or not all(math.isfinite(c) for c in v):
+        return None
+    scaled = tuple(c / big for c in v)
+    length = math.sqrt(_dot(scaled, scaled))
+    return tuple(c / length for c in scaled)
+
+
+def _dot(a: tuple, b: tuple) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a: tuple, b: tuple) -> tuple:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:

@@ -238,7 +238,9 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     eye = np.asarray(scene.camera.position, np.float64)
     overlays, paths = [], ()
     if options.axes:
-        overlays.append(cache.setdefault("axes", axes_lines()))
+        if "axes" not in cache:
+            cache["axes"] = axes_lines()
+        overlays.append(cache["axes"])
     if options.curves:
         if "curves" not in cache:
             cache["curves"] = _PathOverlay(scene)

@@ -206,8 +206,13 @@ class Scene:
         return self._camera
 
     def view_matrix(self) -> np.ndarray:
+        """The camera's view matrix (kept while the camera stays: culling and the frame both
+        ask for it).  A copy, so a caller may change it."""
         cam = self.camera
-        return look_at(cam.position, cam.look_at, cam.up)
+        key = (*np.ravel(cam.position), *np.ravel(cam.look_at), *np.ravel(cam.up))
+        if self.__dict__.get("_view_key") != key:
+            self._view_key, self._view = key, look_at(cam.position, cam.look_at, cam.up)
+        return self._view.copy()
 
     def projection_matrix(self, aspect: float | None = None) -> np.ndarray:
         cam = self.camera

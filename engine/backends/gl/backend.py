@@ -16,11 +16,11 @@ from engine.backends.base import Backend
 from engine.backends.gl import context as gl_context
 from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
+from engine.backends.gl.instances import InstanceBuffers
 from engine.backends.gl.overlay import LineSets
 from engine.core.depth import depth_projection
 from engine.core.errors import BackendError
 from engine.core.frame import BOUNDS_COLOR, FrameData, great_circles, lines_clip_matrix
-from engine.core.transforms import cofactor3
 
 _CONTEXT_ERROR = None
 
@@ -30,28 +30,6 @@ def _float32(values) -> np.ndarray:
     far as 3e38 away (and numpy's cast would warn and make it infinite)."""
     top = np.finfo(np.float32).max
     return np.clip(values, -top, top).astype(np.float32)
-
-
-# (attribute, format, bytes) of the per-vertex and per-instance buffers
-_VERTEX_FIELDS = [("in_position", "3f", 12), ("in_normal", "3f", 12), ("in_uv", "2f", 8)]
-_INSTANCE_FIELDS = [("m_col0", "4f", 16), ("m_col1", "4f", 16), ("m_col2", "4f", 16),
-                    ("m_col3", "4f", 16), ("n_col0", "3f", 12), ("n_col1", "3f", 12),
-                    ("n_col2", "3f", 12), ("k_diffuse", "3f", 12), ("k_ambient", "3f", 12),
-                    ("k_specular", "3f", 12), ("k_emissive", "3f", 12), ("k_shininess", "1f", 4),
-                    ("entity", "1u", 4)]
-
-
-def _layout(program, buffer, fields, divisor: str = ""):
-    """A vertex_array content tuple binding only the attributes the program really uses (the
-    compiler drops unused ones, e.g. texcoords in an untextured shader); the rest are padding."""
-    parts, names = [], []
-    for name, fmt, size in fields:
-        if name in program:
-            parts.append(fmt)
-            names.append(name)
-        else:
-            parts.append(f"{size}x")
-    return (buffer, " ".join(parts) + divisor, *names)
 
 
 class GLBackend(Backend):
@@ -95,6 +73,7 @@ class GLBackend(Backend):
         self._overlays = None  # LineSets, made with the line program on first use
         self._present = None   # a colour-only framebuffer to copy from, made on first use
         self._circles = None   # the unit great circles every bounding sphere is drawn with
+        self._instances = InstanceBuffers(self.ctx)
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -102,6 +81,7 @@ class GLBackend(Backend):
 
     def _upload(self, meshes, textures) -> None:
         ctx = self.ctx
+        self._instances.release()  # its vertex arrays name the meshes' buffers
         self.meshes = []
         for mesh in meshes:
             if mesh.vertex_count == 0 or mesh.triangle_count == 0:
@@ -188,7 +168,12 @@ class GLBackend(Backend):
         ctx.depth_func = self.depth_mode.func
         ctx.wireframe = not frame.filled
         lights = frame.lights
-        culling = None
+        vp_bytes = vp.T.tobytes()
+        light_bytes = (lights.kind.astype("i4").tobytes(),
+                       _float32(lights.position - eye).tobytes(),
+                       lights.direction.astype("f4").tobytes(),
+                       lights.cos_cutoff.astype("f4").tobytes()) if len(lights) else ()
+        culling, current = None, None
         for batch in frame.batches:
             if self.meshes[batch.mesh] is None:  # an empty model: a valid file, no faces
                 continue
@@ -196,38 +181,27 @@ class GLBackend(Backend):
             if cull != culling:
                 (ctx.enable if cull else ctx.disable)(moderngl.CULL_FACE)
                 culling = cull
-            vbo, ibo, _ = self.meshes[batch.mesh]
-            models = batch.models.copy()
-            models[:, :3, 3] -= eye
-            inst = np.zeros(len(models), dtype=[("m", "f4", 16), ("n", "f4", 9), ("k", "f4", 13),
-                                                ("id", "u4")])
-            inst["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
-            inst["n"] = cofactor3(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
-            inst["k"] = batch.materials
-            inst["id"] = batch.ids
-            ibuf = ctx.buffer(inst.tobytes())
             if frame.filled:
                 textured = batch.texture >= 0
                 prog = self._program("shaded", len(lights), textured,
                                      frame.shading == "gouraud")
-                prog["view_projection"].write(vp.T.tobytes())
-                if len(lights):
-                    prog["light_kind"].write(lights.kind.astype("i4").tobytes())
-                    prog["light_position"].write(_float32(lights.position - eye).tobytes())
-                    prog["light_direction"].write(lights.direction.astype("f4").tobytes())
-                    prog["light_cos_cutoff"].write(lights.cos_cutoff.astype("f4").tobytes())
+                if prog is not current:  # the frame's uniforms, once per program in a row
+                    prog["view_projection"].write(vp_bytes)
+                    for name, data in zip(("light_kind", "light_position", "light_direction",
+                                           "light_cos_cutoff"), light_bytes):
+                        prog[name].write(data)
+                    current = prog
                 if textured:
                     self._filter(batch.texture, frame.texture_filter)
                     self.textures[batch.texture].use(0)
                     prog["tex"].value = 0
             else:
                 prog = self._program("wire")
-                prog["view_projection"].write(vp.T.tobytes())
-            content = [_layout(prog, vbo, _VERTEX_FIELDS), _layout(prog, ibuf, _INSTANCE_FIELDS, "/i")]
-            vao = ctx.vertex_array(prog, content, index_buffer=ibo, index_element_size=4)
-            vao.render(moderngl.TRIANGLES, instances=len(models))
-            vao.release()
-            ibuf.release()
+                if prog is not current:
+                    prog["view_projection"].write(vp_bytes)
+                    current = prog
+            vao = self._instances.vertex_array(batch, prog, eye, self.meshes[batch.mesh])
+            vao.render(moderngl.TRIANGLES, instances=len(batch.models))
         ctx.wireframe = False
         if cached == "cached":
             self._overlays.composite(self.fbo_lines)
@@ -244,7 +218,6 @@ class GLBackend(Backend):
                 self._overlays.draw_path(draw, frame)
         if len(frame.bounds):
             self._draw_bounds(frame)
-        ctx.finish()
 
     def _draw_bounds(self, frame) -> None:
         """Every bounding sphere in one instanced draw of the same three unit circles."""
@@ -306,6 +279,7 @@ class GLBackend(Backend):
             gl_context.release_context(self.ctx)
             return
         with self.ctx:
+            self._instances.release()
             if self._overlays is not None:
                 self._overlays.release()
             for obj in (self.fbo, self.fbo_lines, self._present, self._circles, self._color,

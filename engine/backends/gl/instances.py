@@ -1,0 +1,95 @@
+"""Per-instance data of the GL backend's batches, kept from frame to frame.
+
+Each (mesh, texture, program) slot keeps a vertex array over the mesh's buffers and an instance
+buffer of its own.  A batch's records -- camera-relative model matrix, cofactor normal matrix,
+material, entity id -- are rebuilt only when its models, materials or ids change; when only
+the camera moved, only the translations are rewritten (they are relative to the camera, made
+in float64, so large worlds keep their precision).  A still scene thus costs no numpy work and
+no vertex-array set-up per frame: what a five-model scene's frame was mostly made of.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.core.transforms import cofactor3
+
+# (attribute, format, bytes) of the per-vertex and per-instance buffers
+VERTEX_FIELDS = [("in_position", "3f", 12), ("in_normal", "3f", 12), ("in_uv", "2f", 8)]
+INSTANCE_FIELDS = [("m_col0", "4f", 16), ("m_col1", "4f", 16), ("m_col2", "4f", 16),
+                   ("m_col3", "4f", 16), ("n_col0", "3f", 12), ("n_col1", "3f", 12),
+                   ("n_col2", "3f", 12), ("k_diffuse", "3f", 12), ("k_ambient", "3f", 12),
+                   ("k_specular", "3f", 12), ("k_emissive", "3f", 12), ("k_shininess", "1f", 4),
+                   ("entity", "1u", 4)]
+RECORD = np.dtype([("m", "f4", 16), ("n", "f4", 9), ("k", "f4", 13), ("id", "u4")])
+
+
+def layout(program, buffer, fields, divisor: str = ""):
+    """A vertex_array content tuple binding only the attributes the program really uses (the
+    compiler drops unused ones, e.g. texcoords in an untextured shader); the rest are padding."""
+    parts, names = [], []
+    for name, fmt, size in fields:
+        if name in program:
+            parts.append(fmt)
+            names.append(name)
+        else:
+            parts.append(f"{size}x")
+    return (buffer, " ".join(parts) + divisor, *names)
+
+
+class _Slot:
+    __slots__ = ("buffer", "vao", "models", "materials", "ids", "eye", "records")
+
+
+class InstanceBuffers:
+    def __init__(self, ctx):
+        self.ctx = ctx
+        self._slots: dict = {}
+
+    def vertex_array(self, batch, program, eye: np.ndarray, mesh_buffers):
+        """The vertex array drawing ``batch`` with ``program``, its instance buffer up to date
+        for camera position ``eye``."""
+        key = (batch.mesh, batch.texture, program.glo)
+        slot = self._slots.get(key)
+        same = (slot is not None and len(slot.models) == len(batch.models)
+                and np.array_equal(slot.models, batch.models)
+                and np.array_equal(slot.materials, batch.materials)
+                and np.array_equal(slot.ids, batch.ids))
+        if same and np.array_equal(slot.eye, eye):
+            return slot.vao
+        if same:  # only the camera moved
+            records = slot.records
+        else:
+            models = batch.models
+            records = np.zeros(len(models), RECORD)
+            records["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
+            records["n"] = cofactor3(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
+            records["k"] = batch.materials
+            records["id"] = batch.ids
+        records["m"][:, 12:15] = batch.models[:, :3, 3] - eye  # camera-relative, from float64
+        data = records.tobytes()
+        if slot is None or slot.buffer.size < len(data):
+            if slot is not None:
+                self._free(slot)
+            slot = _Slot()
+            slot.buffer = self.ctx.buffer(reserve=len(data), dynamic=True)
+            vbo, ibo, _ = mesh_buffers
+            slot.vao = self.ctx.vertex_array(
+                program, [layout(program, vbo, VERTEX_FIELDS),
+                          layout(program, slot.buffer, INSTANCE_FIELDS, "/i")],
+                index_buffer=ibo, index_element_size=4)
+            self._slots[key] = slot
+        slot.buffer.write(data)
+        slot.models, slot.materials = batch.models.copy(), batch.materials.copy()
+        slot.ids, slot.eye, slot.records = batch.ids.copy(), np.array(eye, np.float64), records
+        return slot.vao
+
+    @staticmethod
+    def _free(slot) -> None:
+        slot.vao.release()
+        slot.buffer.release()
+
+    def release(self) -> None:
+        for slot in self._slots.values():
+            self._free(slot)
+        self._slots.clear()
