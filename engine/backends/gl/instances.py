@@ -38,7 +38,7 @@ def layout(program, buffer, fields, divisor: str = ""):
 
 
 class _Slot:
-    __slots__ = ("buffer", "vao", "models", "materials", "ids", "eye", "records")
+    __slots__ = ("buffer", "vao", "content", "eye", "records")
 
 
 class InstanceBuffers:
@@ -51,11 +51,10 @@ class InstanceBuffers:
         for camera position ``eye``."""
         key = (batch.mesh, batch.texture, program.glo)
         slot = self._slots.get(key)
-        same = (slot is not None and len(slot.models) == len(batch.models)
-                and np.array_equal(slot.models, batch.models)
-                and np.array_equal(slot.materials, batch.materials)
-                and np.array_equal(slot.ids, batch.ids))
-        if same and np.array_equal(slot.eye, eye):
+        content = (batch.models.tobytes(), batch.materials.tobytes(), batch.ids.tobytes())
+        eye = np.asarray(eye, np.float64)
+        same = slot is not None and slot.content == content  # bytes: one memcmp each
+        if same and slot.eye == eye.tobytes():
             return slot.vao
         if same:  # only the camera moved
             records = slot.records
@@ -80,8 +79,7 @@ class InstanceBuffers:
                 index_buffer=ibo, index_element_size=4)
             self._slots[key] = slot
         slot.buffer.write(data)
-        slot.models, slot.materials = batch.models.copy(), batch.materials.copy()
-        slot.ids, slot.eye, slot.records = batch.ids.copy(), np.array(eye, np.float64), records
+        slot.content, slot.eye, slot.records = content, eye.tobytes(), records
         return slot.vao
 
     @staticmethod

@@ -9,8 +9,9 @@ projection, camera position, viewport and path levels stay the same, that target
 depth passes the frame's depth test (as the lines themselves would, ties included, since
 they were rasterized with the same transform) -- the picture of drawing the segments again, for
 the price of a screen of texel fetches.  When the view changed in the frame before as well (a
-camera in motion), the keyed sets are drawn straight into the frame instead: a target redrawn
-every frame only adds its clear and its composite.
+camera in motion), or the keyed sets are light (CACHE_SEGMENTS), they are drawn straight into
+the frame instead: a target redrawn every frame, or a screen of fragments for a few segments,
+would cost more than it saves.
 
 Lines without a key are uploaded and drawn each frame, after the triangles; path draws go
 through PathStrips (gl/paths.py).
@@ -44,6 +45,16 @@ void main() {
     out_color = texelFetch(line_color, p, 0);
 }
 """
+
+
+#: Keyed sets with fewer segments than this are drawn straight into every frame: the composite
+#: pass costs a screen of fragments (3-4 ms at 512x512 on llvmpipe, for the axes' 3 segments).
+CACHE_SEGMENTS = 20_000
+
+
+def _segments(keyed, paths) -> int:
+    return (sum(len(lines.colors) for lines in keyed)
+            + sum(int((d.paths.count[d.which, d.level] - 1).sum()) for d in paths))
 
 
 class LineSets:
@@ -100,7 +111,7 @@ class LineSets:
         keys = set(state[0])
         for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
             self._free(*self._uploaded.pop(key))
-        if self._moved:
+        if self._moved or _segments(keyed, keyed_paths) < CACHE_SEGMENTS:
             self._state = None  # the target no longer holds this view
             return "direct"
         self._moved = True
