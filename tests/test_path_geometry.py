@@ -273,3 +273,19 @@ def test_solar_system_moving_camera_lod_is_within_half_a_level_of_full_detail(gl
         a = render(scene, 630.0, size=(512, 384), backend=gl)
         b = render(scene, 630.0, size=(512, 384), backend=gl, options=RenderOptions(lod=False))
         assert mae(a, b) <= 0.5
+
+
+def test_levels_are_sampled_one_per_frame_and_never_drawn_coarser_than_chosen():
+    """The first frame samples the finest level only (part 3: the first frame does not wait
+    for the coarse levels); each later frame samples one level a frame asked for."""
+    paths = build_levels(_loops(7, 4), np.ones(4), key="t")
+    chosen = np.arange(len(paths)) % paths.levels
+    drawn = paths.drawable(chosen)
+    assert sorted(paths._points) == [0] and (drawn == 0).all()
+    steps = 0
+    while paths.sample_one():
+        steps += 1
+        drawn = paths.drawable(chosen)
+        assert (drawn <= chosen).all()
+    assert steps == len(set(chosen.tolist()) - {0})
+    assert np.array_equal(paths.drawable(chosen), chosen)

@@ -71,6 +71,7 @@ class PathLevels:
     loop_centre: np.ndarray
     color: tuple = (1.0, 1.0, 1.0)
     _points: dict = field(default_factory=dict)
+    _wanted: set = field(default_factory=set)
 
     def __len__(self) -> int:
         return len(self.chunk_loop)
@@ -78,6 +79,28 @@ class PathLevels:
     @property
     def levels(self) -> int:
         return self.first.shape[1]
+
+    def drawable(self, level: np.ndarray) -> np.ndarray:
+        """``level`` where sampled, else the nearest finer level that is (level 0 is sampled
+        on first need): a chunk is never drawn coarser than asked.  The first frame thus
+        samples the finest level only; :meth:`sample_one` adds the others later."""
+        self.points(0)
+        ready = np.array([k in self._points for k in range(self.levels)])
+        fallback = np.maximum.accumulate(np.where(ready, np.arange(self.levels), 0))
+        wanted = np.unique(level[~ready[level]]).tolist() if len(level) else []
+        self._wanted.update(wanted)
+        return fallback[level]
+
+    def sample_one(self) -> bool:
+        """Sample one level that a frame asked for and did not have (the coarsest); False
+        when there was none.  Called between frames."""
+        pending = sorted(k for k in self._wanted if k not in self._points)
+        self._wanted.clear()
+        if not pending:
+            return False
+        self.points(pending[-1])
+        self._wanted.update(pending[:-1])
+        return True
 
     def points(self, level: int) -> np.ndarray:
         """(V, 3) float64 the strips of every chunk at ``level``, relative to its loop's centre:

@@ -100,8 +100,10 @@ class _PathOverlay:
             self._scale[self.moving_loops] = stretch(self._frames[self.moving_loops])
             parts.append((*choose_levels(self.paths, self._spheres(self.moving), view,
                                          projection, eye, height, lod), None))
+        self.paths.sample_one()  # a level the frame before wanted (not on the first frame)
         draws, close = [], []
         for which, level, near, key in parts:
+            level = self.paths.drawable(level)
             far = ~near
             if far.any():
                 draws.append(PathDraw(self.paths, which[far], level[far], self._frames,
