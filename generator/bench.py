@@ -144,9 +144,18 @@ def format_teapot(path: Path, rows: list[dict]) -> str:
                  TEAPOT_COLUMNS, out)
 
 
+#: runs the generator and prints its own peak resident memory last, on stderr
+_PEAK = ("import resource, sys; from generator.cli import main; code = main(sys.argv[1:]); "
+         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr); "
+         "sys.exit(code)")
+
+
 def cli_rows(teapot: Path | None) -> list[dict]:
-    """Wall time of whole ``generator`` commands, each a fresh interpreter writing to a temp dir."""
-    commands = [["sphere", "1", "500", "500"]]
+    """Wall time and peak memory of whole ``generator`` commands, each a fresh interpreter
+    writing to a temp dir: the start-up (``plane 1 1``) and big models (issue 16, part 5: peak
+    memory at most 1.5 times the file written)."""
+    commands = [["plane", "1", "1"], ["sphere", "1", "500", "500"],
+                ["torus", "1", "0.3", "500", "500"], ["box", "2", "300"]]
     if teapot is not None:
         commands.append(["patch", str(teapot), "64"])
     env = dict(os.environ)
@@ -156,23 +165,27 @@ def cli_rows(teapot: Path | None) -> list[dict]:
         for words in commands:
             output = Path(tmp) / "out.3d"
             start = time.perf_counter()
-            done = subprocess.run([sys.executable, "-m", "generator.cli", *words, str(output)],
+            done = subprocess.run([sys.executable, "-c", _PEAK, *words, str(output)],
                                   cwd=tmp, env=env, capture_output=True, text=True, timeout=600)
             wall = time.perf_counter() - start
             size = output.stat().st_size if output.exists() else 0
+            lines = done.stderr.strip().splitlines()
+            peak = int(lines[-1]) if lines and lines[-1].isdigit() else 0
             shown = [Path(w).name if w == str(teapot) else w for w in words]
             rows.append({"command": " ".join(["generator", *shown, "out.3d"]), "wall_s": wall,
-                         "bytes": size, "rc": done.returncode,
-                         "stderr": done.stderr.strip()[-300:]})
+                         "bytes": size, "peak_bytes": peak, "rc": done.returncode,
+                         "stderr": "\n".join(lines[:-1] if peak else lines)[-300:]})
             output.unlink(missing_ok=True)
     return rows
 
 
 def format_cli(rows: list[dict]) -> str:
-    out = [(r["command"], f"{r['wall_s']:.3f}", f"{r['bytes'] / 2**20:.1f}", r["rc"])
+    out = [(r["command"], f"{r['wall_s']:.3f}", f"{r['bytes'] / 2**20:.1f}",
+            f"{r['peak_bytes'] / 2**20:.1f}",
+            f"{r['peak_bytes'] / r['bytes']:.2f}" if r["bytes"] > 2**20 else "-", r["rc"])
            for r in rows]
-    text = table("whole commands (subprocess, wall time)", ("command", "wall s", "MiB", "rc"),
-                 out)
+    text = table("whole commands (subprocess: wall time, peak resident memory)",
+                 ("command", "wall s", "file MiB", "peak MiB", "peak/file", "rc"), out)
     errors = [f"  {r['command']}: {r['stderr']}" for r in rows if r["rc"] != 0]
     return "\n".join([text, *errors])
 

@@ -23,7 +23,8 @@ from engine.core.normals import normalize
 
 
 def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0,
-                   wrap: bool = False, anti: bool = False) -> np.ndarray:
+                   wrap: bool = False, anti: bool = False, out: np.ndarray | None = None
+                   ) -> np.ndarray:
     """Two triangles per cell of a (rows+1) x (cols+1) vertex grid.
 
     Unflipped, the triangles face the side ``d/dr x d/dc`` points to (r = row, c = column).
@@ -31,20 +32,27 @@ def grid_triangles(rows: int, cols: int, flip: bool = False, offset: int = 0,
     (r+1, c) to (r, c+1) (the direction shows in wireframe views).
     With ``wrap`` a row has only ``cols`` vertices and the last column joins the first (a closed
     ring whose seam needs no duplicate, e.g. when texcoords do not jump there).
+    ``out``: a (2 * rows * cols, 3) int64 array to write into (a slice of a mesh's whole index
+    array: no copy of a large grid); the corners are written straight into it, every first
+    triangle of the cells, then every second.
 
     Returns:
-        (2 * rows * cols, 3) int64
+        (2 * rows * cols, 3) int64 (``out`` when given)
     """
     width = cols if wrap else cols + 1
-    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
-    a = (r * width + c).ravel() + offset
-    d = (r * width + (c + 1) % width).ravel() + offset  # next column
-    b, e = a + width, d + width                          # next row
-    if anti:
-        tris = np.concatenate([np.stack([a, b, d], 1), np.stack([b, e, d], 1)])
-    else:
-        tris = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, d], 1)])
-    return tris[:, ::-1].copy() if flip else tris
+    if out is None:
+        out = np.empty((2 * rows * cols, 3), np.int64)
+    tris = out.reshape(2, rows, cols, 3)
+    a = np.arange(rows, dtype=np.int64)[:, None] * width + np.arange(cols) + offset
+    d = a + 1                                            # next column
+    if wrap:
+        d[:, -1] -= width
+    first, second = ((a, a + width, d), (a + width, d + width, d)) if anti else \
+        ((a, a + width, d + width), (a, d + width, d))
+    for k, corners in enumerate((first, second)):
+        for j, corner in enumerate(corners[::-1] if flip else corners):
+            tris[k, :, :, j] = corner
+    return out
 
 
 def fan_triangles(centre: int, ring_start: int, count: int, flip: bool = False) -> np.ndarray:

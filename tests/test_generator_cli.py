@@ -205,3 +205,32 @@ def test_a_built_in_primitive_imports_only_what_it_needs(tmp_path):
                            str(tmp_path / "r.3d")], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "importlib.metadata" in done.stdout.split("\n")[-2]
+
+
+_PEAK = ("import resource, sys; from generator.cli import main; code = main(sys.argv[1:]); "
+         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr); "
+         "sys.exit(code)")
+
+
+def _peak(tmp_path, *words) -> tuple[int, int]:
+    out = tmp_path / "m.3d"
+    done = subprocess.run([sys.executable, "-c", _PEAK, *words, str(out)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    size = out.stat().st_size
+    out.unlink()
+    return int(done.stderr.strip().splitlines()[-1]), size
+
+
+@pytest.mark.parametrize("words", [("sphere", "1", "400", "400"),
+                                   ("torus", "1", "0.3", "400", "400"),
+                                   ("box", "2", "240"), ("cone", "1", "2", "400", "400"),
+                                   ("cylinder", "1", "2", "640", "240")])
+def test_a_big_model_needs_less_memory_than_its_file(tmp_path, words):
+    """Issue 16, part 5: what the generator holds beyond the interpreter (its peak less that of
+    ``generator plane 1 1``) stays under 0.8 of the file it writes -- the mesh is built in
+    place, never joined from copies (0.55-0.72 of the file here; before, 0.93-1.41)."""
+    baseline, _ = _peak(tmp_path, "plane", "1", "1")
+    peak, size = _peak(tmp_path, *words)
+    assert size > 20 * 2**20
+    assert peak - baseline <= 0.8 * size

@@ -63,6 +63,17 @@ def _face(length, n, normal, ivec, jvec, origin, s_dir, t_dir, multi, uv):
 )
 def box(length: float, divisions: int, multi_textured: bool = False,
         uv: str = "readable") -> MeshData:
-    return MeshData.concatenate(
-        [_face(length, divisions, *face, multi_textured, uv) for face in FACES.values()]
-    )
+    # one face at a time into the whole mesh's arrays (MeshData.concatenate would hold every
+    # face and the joined copy at once: twice the mesh; issue 16, part 5)
+    per_vertex, per_tri = (divisions + 1) ** 2, 2 * divisions**2
+    count = len(FACES)
+    positions, normals = np.empty((count * per_vertex, 3)), np.empty((count * per_vertex, 3))
+    texcoords = np.empty((count * per_vertex, 2))
+    indices = np.empty((count * per_tri, 3), np.int64)
+    for k, face in enumerate(FACES.values()):
+        part = _face(length, divisions, *face, multi_textured, uv)
+        v, t = slice(k * per_vertex, (k + 1) * per_vertex), slice(k * per_tri, (k + 1) * per_tri)
+        positions[v], normals[v], texcoords[v] = part.positions, part.normals, part.texcoords
+        np.add(part.indices, k * per_vertex, out=indices[t])
+        del part
+    return MeshData(positions, indices, normals, texcoords)

@@ -31,28 +31,39 @@ from generator.surface import disc, grid_triangles, snap_zero
 def cone(radius: float, height: float, slices: int, stacks: int,
          uv: str = "readable") -> MeshData:
     base = disc(radius, slices, 0.0, up=False)
-
-    i, j = (x.ravel() for x in np.meshgrid(np.arange(stacks), np.arange(slices + 1), indexing="ij"))
+    around = (lambda s: s) if uv == "original" else (lambda s: 1 - s)
+    # the base, then the side and the apex ring, written in place into the whole mesh's arrays
+    # (no joined copy: the generator's peak memory stays near the mesh's size; issue 16 part 5)
+    nb, ring = base.vertex_count, slices + 1
+    side_count, apex = stacks * ring, nb + stacks * ring
+    n = apex + slices
+    positions, normals, texcoords = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
+    positions[:nb], normals[:nb], texcoords[:nb] = base.positions, base.normals, base.texcoords
+    i = np.arange(stacks)[:, None]
+    j = np.arange(slices + 1)
     a = j * 2 * np.pi / slices
     rho = radius * (1 - i / stacks)
     c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
-    side_pos = np.stack([rho * c, i * height / stacks, rho * s], 1)
-    around = (lambda s: s) if uv == "original" else (lambda s: 1 - s)
-    side_uv = np.stack([around(j / slices), i / stacks], 1)
-    side_n = np.stack([c, np.full_like(c, radius / height), s], 1)
+    grid_p = positions[nb:apex].reshape(stacks, ring, 3)
+    grid_p[:, :, 0], grid_p[:, :, 1], grid_p[:, :, 2] = rho * c, i * height / stacks, rho * s
+    grid_t = texcoords[nb:apex].reshape(stacks, ring, 2)
+    grid_t[:, :, 0], grid_t[:, :, 1] = around(j / slices), i / stacks
+    grid_n = normals[nb:apex].reshape(stacks, ring, 3)
+    grid_n[:, :, 0], grid_n[:, :, 1], grid_n[:, :, 2] = c, radius / height, s
 
     mid = (np.arange(slices) + 0.5) * 2 * np.pi / slices
-    apex_pos = np.tile([0.0, height, 0.0], (slices, 1))
-    apex_uv = np.stack([around((np.arange(slices) + 0.5) / slices), np.ones(slices)], 1)
-    apex_n = np.stack([np.cos(mid), np.full(slices, radius / height), np.sin(mid)], 1)
-
-    normals = np.concatenate([side_n, apex_n])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    positions[apex:] = (0.0, height, 0.0)
+    texcoords[apex:, 0], texcoords[apex:, 1] = around((np.arange(slices) + 0.5) / slices), 1.0
+    normals[apex:, 0], normals[apex:, 1], normals[apex:, 2] = np.cos(mid), radius / height, \
+        np.sin(mid)
+    side_n = normals[nb:]
+    side_n /= np.linalg.norm(side_n, axis=1, keepdims=True)
     # Rows go up (d/dy) and round (d/da): their cross product points outwards.
-    top_row, apex = (stacks - 1) * (slices + 1), stacks * (slices + 1)
+    top_row = nb + (stacks - 1) * ring
     k = np.arange(slices)
-    tris = np.concatenate([grid_triangles(stacks - 1, slices),
-                           np.stack([top_row + k, apex + k, top_row + k + 1], 1)])
-    side = MeshData(np.concatenate([side_pos, apex_pos]), tris, normals,
-                    np.concatenate([side_uv, apex_uv]))
-    return MeshData.concatenate([base, side])
+    tb, grid = base.triangle_count, 2 * (stacks - 1) * slices
+    indices = np.empty((tb + grid + slices, 3), np.int64)
+    indices[:tb] = base.indices
+    grid_triangles(stacks - 1, slices, offset=nb, out=indices[tb:tb + grid])
+    indices[tb + grid:] = np.stack([top_row + k, apex + k, top_row + k + 1], 1)
+    return MeshData(positions, indices, normals, texcoords)

@@ -37,18 +37,30 @@ def cylinder(radius: float, height: float, slices: int, stacks: int,
         bottom_uv, top_uv, uv_r, t0, t_span = (0.8125, 0.1875), (0.4375, 0.1875), 0.175, 0.375, 0.625
     else:
         bottom_uv, top_uv, uv_r, t0, t_span = (0.5, 0.5), (0.5, 0.5), 0.5, 0.0, 1.0
-    i, j = (x.ravel() for x in np.meshgrid(np.arange(stacks + 1), np.arange(slices + 1),
-                                           indexing="ij"))
+    bottom = disc(radius, slices, 0.0, False, bottom_uv, uv_r, uv)
+    top = disc(radius, slices, height, True, top_uv, uv_r, uv)
+    # bottom disc, side, top disc, written in place into the whole mesh's arrays (no joined
+    # copy: the generator's peak memory stays near the mesh's size; issue 16, part 5)
+    ring = slices + 1
+    nb, ns = bottom.vertex_count, (stacks + 1) * ring
+    n = nb + ns + top.vertex_count
+    positions, normals, texcoords = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
+    i = np.arange(stacks + 1)[:, None]
+    j = np.arange(slices + 1)
     a = j * 2 * np.pi / slices
     c, s = snap_zero(np.cos(a)), snap_zero(np.sin(a))
-    side = MeshData(
-        np.stack([radius * c, i * height / stacks, radius * s], 1),
-        grid_triangles(stacks, slices),  # up x round points outwards
-        np.stack([c, np.zeros_like(c), s], 1),
-        np.stack([1 - j / slices, t0 + t_span * i / stacks], 1),
-    )
-    return MeshData.concatenate([
-        disc(radius, slices, 0.0, False, bottom_uv, uv_r, uv),
-        side,
-        disc(radius, slices, height, True, top_uv, uv_r, uv),
-    ])
+    grid_p = positions[nb:nb + ns].reshape(stacks + 1, ring, 3)
+    grid_p[:, :, 0], grid_p[:, :, 1], grid_p[:, :, 2] = radius * c, i * height / stacks, radius * s
+    grid_n = normals[nb:nb + ns].reshape(stacks + 1, ring, 3)
+    grid_n[:, :, 0], grid_n[:, :, 1], grid_n[:, :, 2] = c, 0.0, s
+    grid_t = texcoords[nb:nb + ns].reshape(stacks + 1, ring, 2)
+    grid_t[:, :, 0], grid_t[:, :, 1] = 1 - j / slices, t0 + t_span * i / stacks
+    tb, grid = bottom.triangle_count, 2 * stacks * slices
+    indices = np.empty((tb + grid + top.triangle_count, 3), np.int64)
+    for part, v, t in ((bottom, 0, 0), (top, nb + ns, tb + grid)):
+        positions[v:v + part.vertex_count] = part.positions
+        normals[v:v + part.vertex_count] = part.normals
+        texcoords[v:v + part.vertex_count] = part.texcoords
+        np.add(part.indices, v, out=indices[t:t + part.triangle_count])
+    grid_triangles(stacks, slices, offset=nb, out=indices[tb:tb + grid])  # up x round: outwards
+    return MeshData(positions, indices, normals, texcoords)

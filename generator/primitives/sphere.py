@@ -15,7 +15,7 @@ import numpy as np
 from engine.core.mesh import MeshData
 from generator.params import Float, Int
 from generator.registry import primitive
-from generator.surface import grid_triangles, snap_zero
+from generator.surface import grid_triangles
 
 
 @primitive(
@@ -28,28 +28,35 @@ from generator.surface import grid_triangles, snap_zero
 )
 def sphere(radius: float, slices: int, stacks: int) -> MeshData:
     rows = stacks - 1  # rings strictly between the poles
-    i, j = (a.ravel() for a in np.meshgrid(np.arange(1, stacks), np.arange(slices + 1),
-                                           indexing="ij"))
-    theta, phi = i * np.pi / stacks, j * 2 * np.pi / slices
-    ring = snap_zero(np.stack([np.sin(theta) * np.sin(phi), np.cos(theta),
-                               np.sin(theta) * np.cos(phi)], axis=1))
-    ring_uv = np.stack([j / slices, 1 - i / stacks], axis=1)
-
-    mid_s = (np.arange(slices) + 0.5) / slices
-    north = np.tile([0.0, 1.0, 0.0], (slices, 1))
-    units = np.concatenate([north, ring, -north])
-    texcoords = np.concatenate([np.stack([mid_s, np.ones(slices)], 1), ring_uv,
-                                np.stack([mid_s, np.zeros(slices)], 1)])
-
-    n_ring = len(ring)
+    n_ring = rows * (slices + 1)
     first, last_row = slices, slices + (rows - 1) * (slices + 1)
     south = slices + n_ring
+    # every array written in place, ring by ring: the generator's peak memory stays near the
+    # mesh's own size (issue 16, part 5)
+    units = np.empty((south + slices, 3))
+    texcoords = np.empty((south + slices, 2))
+    mid_s = (np.arange(slices) + 0.5) / slices
+    units[:first] = (0.0, 1.0, 0.0)
+    units[south:] = (0.0, -1.0, 0.0)
+    texcoords[:first, 0], texcoords[:first, 1] = mid_s, 1.0
+    texcoords[south:, 0], texcoords[south:, 1] = mid_s, 0.0
+    phi = np.arange(slices + 1) * 2 * np.pi / slices
+    sin_phi, cos_phi, s = np.sin(phi), np.cos(phi), np.arange(slices + 1) / slices
+    ring = units[first:south].reshape(rows, slices + 1, 3)
+    ring_uv = texcoords[first:south].reshape(rows, slices + 1, 2)
+    theta = np.arange(1, stacks)[:, None] * np.pi / stacks
+    ring[:, :, 0] = np.sin(theta) * sin_phi
+    ring[:, :, 1] = np.cos(theta)
+    ring[:, :, 2] = np.sin(theta) * cos_phi
+    ring_uv[:, :, 0] = s
+    ring_uv[:, :, 1] = 1 - np.arange(1, stacks)[:, None] / stacks
+    ring[np.abs(ring) <= 1e-12] = 0.0  # snap_zero, in place
+    ring += 0.0                        # and no -0
     k = np.arange(slices)
     # The grid runs down the rings (d/dtheta) and round them (d/dphi): their cross product points
     # outwards, so the grid and the caps need no flip.
-    tris = [
-        np.stack([k, first + k, first + k + 1], 1),
-        grid_triangles(rows - 1, slices, offset=first),
-        np.stack([south + k, last_row + k + 1, last_row + k], 1),
-    ]
-    return MeshData(radius * units, np.concatenate(tris), units, texcoords)
+    indices = np.empty((2 * slices * rows, 3), np.int64)
+    indices[:slices] = np.stack([k, first + k, first + k + 1], 1)
+    grid_triangles(rows - 1, slices, offset=first, out=indices[slices:-slices])
+    indices[-slices:] = np.stack([south + k, last_row + k + 1, last_row + k], 1)
+    return MeshData(radius * units, indices, units, texcoords)

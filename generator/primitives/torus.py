@@ -39,14 +39,25 @@ def torus(major_radius: float, minor_radius: float, slices: int, sides: int,
         logging.getLogger("generator").warning(
             "torus: the tube (minor radius %g) is wider than the ring (major radius %g): the "
             "surface passes through itself", minor_radius, major_radius)
-    i, j = (x.ravel() for x in np.meshgrid(np.arange(slices + 1), np.arange(sides + 1),
-                                           indexing="ij"))
+    # per slice and per side, then written in place on the (slices + 1, sides + 1) grid: the
+    # generator's peak memory stays near the mesh's own size (issue 16, part 5)
+    i, j = np.arange(slices + 1), np.arange(sides + 1)
     theta, phi = i * 2 * np.pi / slices, j * 2 * np.pi / sides
-    ct, st = snap_zero(np.cos(theta)), snap_zero(np.sin(theta))
+    ct, st = snap_zero(np.cos(theta))[:, None], snap_zero(np.sin(theta))[:, None]
     cp, sp = snap_zero(np.cos(phi)), snap_zero(np.sin(phi))
-    normals = np.stack([ct * cp, sp, st * cp], 1)
-    positions = major_radius * np.stack([ct, np.zeros_like(ct), st], 1) + minor_radius * normals
-    around = i / slices if uv == "original" else 1 - i / slices
-    texcoords = np.stack([around, j / sides], 1)
+    n = (slices + 1) * (sides + 1)
+    normals, positions = np.empty((n, 3)), np.empty((n, 3))
+    grid_n = normals.reshape(slices + 1, sides + 1, 3)
+    grid_p = positions.reshape(slices + 1, sides + 1, 3)
+    grid_n[:, :, 0] = ct * cp
+    grid_n[:, :, 1] = sp
+    grid_n[:, :, 2] = st * cp
+    grid_p[:, :, 0] = major_radius * ct + minor_radius * grid_n[:, :, 0]
+    grid_p[:, :, 1] = major_radius * 0.0 + minor_radius * grid_n[:, :, 1]
+    grid_p[:, :, 2] = major_radius * st + minor_radius * grid_n[:, :, 2]
+    texcoords = np.empty((n, 2))
+    grid_t = texcoords.reshape(slices + 1, sides + 1, 2)
+    grid_t[:, :, 0] = (i / slices if uv == "original" else 1 - i / slices)[:, None]
+    grid_t[:, :, 1] = j / sides
     # d/dtheta x d/dphi points into the tube, so flip.
     return MeshData(positions, grid_triangles(slices, sides, flip=True), normals, texcoords)
