@@ -1,0 +1,118 @@
+"""Where the time to the first frame goes (issue 16, part 3), from a cold process.
+
+    python benchmarks/bench_first_frame.py [SCENE.xml] [--backend gl] [--size 1024x768]
+
+Default scene: the original's 4016-model solar system (../shared).  A fresh interpreter imports
+the engine, loads the scene, builds the first frame, draws it and reads it back, with a timer
+around each stage below (the stages do not overlap; "other" is the rest of the whole):
+
+    imports       engine, numpy, lxml, moderngl ... up to a loaded scene's code
+    XML           read_scene: parse and check the world file (SceneDesc)
+    models        reading the .3d files (each once)
+    textures      decoding the images
+    scene         building the esper world and its arrays (less models and textures)
+    paths         the path chunks and their finest level
+    frame         build_frame less the paths: culling, batches, levels of detail
+    upload        the backend's start and upload (mipmaps included) less shader compiles
+    shaders       compiling the GL programs
+    draw          the first draw and its read-back
+
+Prints one table; wall seconds per stage, and the total from process start.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+SOLAR = (Path(__file__).resolve().parents[2] / "shared" / "seed-project" / "solar-system"
+         / "scene.xml")
+
+_CHILD = r"""
+import json, sys, time
+start = time.perf_counter()
+spent = {}
+active = []
+
+def timed(owner, name, stage):
+    inner = getattr(owner, name)
+    def wrapper(*args, **kwargs):
+        t0 = time.perf_counter()
+        active.append(stage)
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            active.pop()
+            dt = time.perf_counter() - t0
+            spent[stage] = spent.get(stage, 0.0) + dt
+            if active:  # not counted twice: taken out of the enclosing stage
+                spent[active[-1]] = spent.get(active[-1], 0.0) - dt
+    setattr(owner, name, wrapper)
+
+import engine.ecs.scene as scene_mod, engine.io.scene_xml as xml_mod, engine.io.assets as assets
+import engine.ecs.frame as frame_mod, engine.core.paths as paths_mod
+import engine.render.offscreen as offscreen
+import moderngl
+from engine.core.frame import RenderOptions
+imports = time.perf_counter() - start
+timed(xml_mod, "read_scene", "XML")
+timed(assets.AssetCache, "mesh", "models")
+timed(assets, "read_texture", "textures")
+timed(scene_mod, "Scene", "scene")
+timed(frame_mod, "_PathOverlay", "paths")
+timed(paths_mod.PathLevels, "points", "paths")
+timed(frame_mod, "build_frame", "frame")
+timed(offscreen, "backend_for", "upload")
+timed(moderngl.Context, "program", "shaders")
+path, backend, width, height = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+scene = scene_mod.load_scene(path)
+scene.aspect = width / height
+scene.update(scene.desc.start_time)
+frame = frame_mod.build_frame(scene, width, height, RenderOptions(axes=scene.desc.axes))
+target = offscreen.backend_for(scene, backend, width, height)
+t0 = time.perf_counter()
+target.draw(frame)
+target.read_color()
+spent["draw"] = time.perf_counter() - t0
+spent["imports"] = imports
+spent["total"] = time.perf_counter() - start
+print(json.dumps(spent))
+"""
+
+STAGES = ("imports", "XML", "models", "textures", "scene", "paths", "frame", "upload",
+          "shaders", "draw")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scene", nargs="?", default=str(SOLAR))
+    parser.add_argument("--backend", default="gl")
+    parser.add_argument("--size", default="1024x768")
+    args = parser.parse_args(argv)
+    if not Path(args.scene).exists():
+        print(f"no scene at {args.scene} (the solar system needs ../shared)", file=sys.stderr)
+        return 2
+    width, height = args.size.lower().split("x")
+    done = subprocess.run([sys.executable, "-c", _CHILD, args.scene, args.backend, width,
+                           height], capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        print(done.stderr.strip().splitlines()[-1], file=sys.stderr)
+        return 1
+    spent = json.loads(done.stdout.strip().splitlines()[-1])
+    total = spent.pop("total")
+    print(f"{Path(args.scene).name}, {args.backend}, {args.size}: first frame, cold process")
+    print(f"{'stage':<10} {'s':>7} {'share':>6}")
+    for stage in STAGES:
+        value = spent.get(stage, 0.0)
+        print(f"{stage:<10} {value:7.3f} {value / total:6.1%}")
+    other = total - sum(spent.get(s, 0.0) for s in STAGES)
+    print(f"{'other':<10} {other:7.3f} {other / total:6.1%}")
+    print(f"{'total':<10} {total:7.3f}  (from the interpreter's start, less its own start-up)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
