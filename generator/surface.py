@@ -104,13 +104,23 @@ def two_sided(mesh: MeshData, mirror: int = 0) -> MeshData:
 
     The copy's texcoord ``mirror`` (0: s, 1: t) becomes 1 - itself, so that each layer's
     texture reads unmirrored from the side it faces."""
-    texcoords = mesh.texcoords
-    if texcoords is not None:
-        texcoords = texcoords.copy()
-        texcoords[:, mirror] = 1.0 - texcoords[:, mirror]
-    back = MeshData(mesh.positions, mesh.indices[:, ::-1],
-                    normals=-mesh.normals, texcoords=texcoords)
-    return MeshData.concatenate([mesh, back])
+    n, t = mesh.vertex_count, mesh.triangle_count
+    # both layers written into the whole mesh's arrays (no back copy then a joined one: the
+    # generator's peak memory stays near the mesh's size; issue 16, part 5)
+    positions = np.empty((2 * n, 3))
+    positions[:n] = positions[n:] = mesh.positions
+    normals = np.empty((2 * n, 3))
+    normals[:n] = mesh.normals
+    np.negative(mesh.normals, out=normals[n:])
+    texcoords = None
+    if mesh.texcoords is not None:
+        texcoords = np.empty((2 * n, 2))
+        texcoords[:n] = texcoords[n:] = mesh.texcoords
+        np.subtract(1.0, mesh.texcoords[:, mirror], out=texcoords[n:, mirror])
+    indices = np.empty((2 * t, 3), np.int64)
+    indices[:t] = mesh.indices
+    np.add(mesh.indices[:, ::-1], n, out=indices[t:])
+    return MeshData(positions, indices, normals=normals, texcoords=texcoords)
 
 
 def snap_zero(values: np.ndarray, scale: float = 1.0) -> np.ndarray:
