@@ -9,11 +9,15 @@ from __future__ import annotations
 import numpy as np
 
 
+_AXES = np.array([0, 0, 1, 1, 2, 2])
+_SIGNS = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])[:, None]
+
+
 def frustum_planes(clip_from_world: np.ndarray) -> np.ndarray:
     """The six planes (left, right, bottom, top, near, far) of ``P @ V`` (Gribb & Hartmann:
     each is the sum or difference of the matrix's last row and one of the others)."""
     m = np.asarray(clip_from_world, dtype=np.float64)
-    rows = np.array([m[3] + m[0], m[3] - m[0], m[3] + m[1], m[3] - m[1], m[3] + m[2], m[3] - m[2]])
+    rows = m[3] + _SIGNS * m[_AXES]  # m3 + m0, m3 - m0, m3 + m1, ... (x -1: exactly m3 - mi)
     norms = np.linalg.norm(rows[:, :3], axis=1, keepdims=True)
     return rows / np.where(norms > 0, norms, 1.0)
 

@@ -191,7 +191,13 @@ class SceneArrays:
         return int(self.model_group[bad[0]]) if len(bad) else None  # None: the sum overflowed
 
     def cull(self, clip_from_world: np.ndarray) -> np.ndarray:
-        """visible (G + M,): the sphere meets the frustum and so do all its ancestors'."""
+        """visible (G + M,): the sphere meets the frustum and so do all its ancestors'.  In a
+        scene where nothing moves the spheres are fixed, so the answer is kept while the camera
+        stays."""
+        key = np.asarray(clip_from_world, np.float64).tobytes()
+        if key == self.__dict__.get("_culled_for") and not self.dynamic.any():
+            return self.visible
+        self._culled_for = key
         planes = frustum_planes(clip_from_world)
         g = self._g
         vis = np.ones(len(self.spheres), dtype=bool)

@@ -168,15 +168,34 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
     distance = np.maximum(np.linalg.norm(spheres[:, :3] - cam.position, axis=1) - spheres[:, 3],
                           cam.near)
     pixels_per_unit = height / (2 * np.tan(np.radians(cam.fov_deg) / 2) * distance)
-    out = mesh.copy()
-    for base, chain in scene.meshes.lods.items():
-        rows = np.flatnonzero(mesh == base)
-        if not len(rows):
-            continue
-        for handle, error in chain:  # finest first: each coarser level that is good enough wins
-            ok = error * scale[rows] * pixels_per_unit[rows] <= LOD_PIXELS
-            out[rows[ok]] = handle
-    return out
+    handles, errors = _lod_table(scene.meshes)
+    if len(handles) <= 0:
+        return mesh
+    # per model, its mesh's levels (finest first; inf pads the shorter chains): the coarsest
+    # one that is good enough wins, as a loop over the levels would leave it
+    ok = errors[mesh] * (scale * pixels_per_unit)[:, None] <= LOD_PIXELS
+    last = ok.shape[1] - 1 - np.argmax(ok[:, ::-1], axis=1)
+    return np.where(ok.any(axis=1), handles[mesh, last], mesh)
+
+
+def _lod_table(meshes) -> tuple[np.ndarray, np.ndarray]:
+    """(handles, errors) (H, K): row h lists mesh h's coarser levels and their errors (finest
+    first), padded with h itself at error inf; made once per set of levels (one numpy pass
+    per frame for the choice, whatever the number of meshes)."""
+    key = (len(meshes.meshes), len(meshes.lods))
+    cached = meshes.__dict__.get("_lod_table")
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    depth = max((len(chain) for chain in meshes.lods.values()), default=0)
+    count = len(meshes.meshes)
+    handles = np.repeat(np.arange(count)[:, None], max(depth, 1), axis=1)
+    errors = np.full((count, max(depth, 1)), np.inf)
+    for base, chain in meshes.lods.items():
+        for k, (handle, error) in enumerate(chain):
+            handles[base, k], errors[base, k] = handle, error
+    table = (handles, errors) if depth else (np.zeros((0, 1), np.int64), errors[:0])
+    meshes.__dict__["_lod_table"] = (key, table)
+    return table
 
 
 def fills(scene, polygon: str, has_lights: bool | None = None) -> bool:
@@ -227,10 +246,11 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     visible, mesh, tex = visible[order], mesh[order], tex[order]
     cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1
     batches = []
-    for run in np.split(np.arange(len(visible)), cuts) if len(visible) else []:
-        models = visible[run]
-        handle = int(mesh[run[0]])
-        batches.append(Batch(handle, int(tex[run[0]]),
+    ends = [0, *cuts.tolist(), len(visible)] if len(visible) else [0]
+    for start, stop in zip(ends[:-1], ends[1:]):
+        models = visible[start:stop]
+        handle = int(mesh[start])
+        batches.append(Batch(handle, int(tex[start]),
                              arrays.world[arrays.model_group[models]],
                              materials[models],
                              arrays.model_entity[models].astype(np.uint32),

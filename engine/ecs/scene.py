@@ -209,7 +209,8 @@ class Scene:
         """The camera's view matrix (kept while the camera stays: culling and the frame both
         ask for it).  A copy, so a caller may change it."""
         cam = self.camera
-        key = (*np.ravel(cam.position), *np.ravel(cam.look_at), *np.ravel(cam.up))
+        key = b"".join(np.asarray(v, np.float64).tobytes()
+                       for v in (cam.position, cam.look_at, cam.up))
         if self.__dict__.get("_view_key") != key:
             self._view_key, self._view = key, look_at(cam.position, cam.look_at, cam.up)
         return self._view.copy()
