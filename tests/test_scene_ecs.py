@@ -370,3 +370,44 @@ def test_scenes_without_models_have_empty_bounds_and_no_nan(ball, groups):
     assert (scene.arrays.spheres[:, 3] < 0).all()
     assert scene.drawn_models == 0
     assert image.shape == (16, 16, 3)
+
+
+def test_a_still_scene_keeps_its_frame_while_nothing_changes(ball):
+    """Issue 16, part 2: a still view of a still scene costs no frame building; whatever the
+    frame depends on (camera, size, options, a culling answer, the model tables) makes a new
+    one, and a scene with something moving never reuses its frame."""
+    from engine.core.frame import RenderOptions
+    from engine.ecs.frame import build_frame
+
+    still = scene_of(ball, GroupDesc(steps=(Translate((1.0, 0.0, 0.0)),),
+                                     models=[model(ball, "a")]),
+                     GroupDesc(steps=(Translate((-1.0, 0.0, 0.0)),), models=[model(ball, "b")]))
+    still.update(0.0)
+    first = build_frame(still, 64, 48)
+    still.update(1.0)
+    assert build_frame(still, 64, 48) is first
+    assert build_frame(still, 64, 64) is not first                       # size
+    assert build_frame(still, 64, 48, RenderOptions(axes=False)) is not first  # options
+    again = build_frame(still, 64, 48)
+    still.camera.position = np.array([0.0, 0.0, 30.0])                   # camera
+    still.update(1.0)
+    moved = build_frame(still, 64, 48)
+    assert moved is not again and not np.array_equal(moved.view, again.view)
+    still.camera.look_at = np.array([0.0, 0.0, 60.0])    # looking away: culled, a new answer
+    still.update(1.0)
+    away = build_frame(still, 64, 48)
+    assert away is not moved and len(away.batches) == 0
+    still.materials = still.materials.copy()                             # the model tables
+    still.materials[:, 0:3] = 0.25
+    still.camera.look_at = np.zeros(3)
+    still.update(1.0)
+    tinted = build_frame(still, 64, 48)
+    assert tinted is not moved and np.allclose(tinted.batches[0].materials[:, 0:3], 0.25)
+
+    spinning = scene_of(ball, GroupDesc(steps=(TimedRotate(4.0, (0.0, 1.0, 0.0)),),
+                                        models=[model(ball, "c")]))
+    spinning.update(0.0)
+    a = build_frame(spinning, 64, 48)
+    spinning.update(0.0)
+    b = build_frame(spinning, 64, 48)
+    assert a is not b

@@ -91,6 +91,11 @@ class PathLevels:
         self._wanted.update(wanted)
         return fallback[level]
 
+    @property
+    def waiting(self) -> bool:
+        """Whether a level a frame asked for is still to be sampled."""
+        return any(k not in self._points for k in self._wanted)
+
     def sample_one(self) -> bool:
         """Sample one level that a frame asked for and did not have (the coarsest); False
         when there was none.  Called between frames."""

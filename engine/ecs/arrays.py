@@ -198,6 +198,7 @@ class SceneArrays:
         if key == self.__dict__.get("_culled_for") and not self.dynamic.any():
             return self.visible
         self._culled_for = key
+        self.cull_count = self.__dict__.get("cull_count", 0) + 1  # a new answer (build_frame)
         planes = frustum_planes(clip_from_world)
         g = self._g
         vis = np.ones(len(self.spheres), dtype=bool)

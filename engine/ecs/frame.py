@@ -34,11 +34,12 @@ def axes_lines() -> Lines:
 
 
 class _PathOverlay:
-    """Every Catmull-Rom path as geometry (engine.core.paths): sampled once at every level in the
-    frame it is defined in -- the parent's world matrix times the static steps that precede it
-    in its <transform> (the original drew it with the parent's matrix only, losing a preceding
-    rotate or scale) -- and per frame culled, given a level and a matrix each.  Paths whose
-    frame moves get new matrices each frame; the others' are computed once."""
+    """Every Catmull-Rom path as geometry (engine.core.paths): cut into chunks whose levels are
+    sampled, when first drawn, in the frame the path is defined in -- the parent's world matrix
+    times the static steps that precede it in its <transform> (the original drew it with the
+    parent's matrix only, losing a preceding rotate or scale) -- and per frame culled, given a
+    level and a matrix each.  Paths whose frame moves get new matrices each frame; the others'
+    are computed once."""
 
     def __init__(self, scene):
         arrays = scene.arrays
@@ -221,9 +222,38 @@ def unlit_materials(materials: np.ndarray, given: np.ndarray) -> np.ndarray:
 
 
 def build_frame(scene, width: int, height: int, options: RenderOptions | None = None) -> FrameData:
-    """The FrameData of the scene's current state (call ``scene.update(t)`` first)."""
+    """The FrameData of the scene's current state (call ``scene.update(t)`` first).
+
+    In a scene where nothing moves, the frame before is returned as it was while the camera,
+    the size, the options, the culling answer and the model tables stay (and no path level is
+    waiting to be sampled): a still view of a still scene costs no numpy work here."""
     options = options or RenderOptions()
     cache = scene.__dict__.setdefault("_frame_cache", {})
+    arrays = scene.arrays
+    key = None
+    if not arrays.dynamic.any():
+        cam = scene.camera
+        paths = cache.get("curves")
+        waiting = paths is not None and len(paths.paths) and paths.paths.waiting
+        key = None if waiting else (
+            width, height, _options_key(options), scene.view_matrix_key(), cam.fov_deg,
+            cam.near, cam.far, id(arrays), arrays.__dict__.get("cull_count"),
+            id(scene.materials), id(scene.texture_of))
+        kept = cache.get("frame")
+        if key is not None and kept is not None and kept[0] == key:
+            return kept[1]
+    frame = _build_frame(scene, width, height, options, cache)
+    if key is not None:
+        cache["frame"] = (key, frame)
+    return frame
+
+
+def _options_key(options: RenderOptions) -> tuple:
+    return (options.polygon, options.cull_back, options.axes, options.curves, options.bounds,
+            options.normals, options.lod, options.shading, options.texture_filter)
+
+
+def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: dict):
     if "lights" not in cache:
         cache["lights"] = light_data(scene)
     lights = cache["lights"]

@@ -205,13 +205,18 @@ class Scene:
         """The scene camera's component (the object esper holds: edit it to move the camera)."""
         return self._camera
 
+    def view_matrix_key(self) -> bytes:
+        """The camera's position, lookAt and up as bytes: what the view matrix depends on."""
+        cam = self.camera
+        return b"".join(np.asarray(v, np.float64).tobytes()
+                        for v in (cam.position, cam.look_at, cam.up))
+
     def view_matrix(self) -> np.ndarray:
         """The camera's view matrix (kept while the camera stays: culling and the frame both
         ask for it).  A copy, so a caller may change it."""
-        cam = self.camera
-        key = b"".join(np.asarray(v, np.float64).tobytes()
-                       for v in (cam.position, cam.look_at, cam.up))
+        key = self.view_matrix_key()
         if self.__dict__.get("_view_key") != key:
+            cam = self.camera
             self._view_key, self._view = key, look_at(cam.position, cam.look_at, cam.up)
         return self._view.copy()
 
