@@ -4,8 +4,8 @@ Time to first frame counts from the start of loading to the first image read bac
 the systems (animation, transforms, bounds, culling: Scene.timings), batching (FrameData),
 drawing (the backend; by default with the image read back, as ``engine render`` does, so GL work
 is finished; ``readback=False`` waits for the GPU with glFinish instead and transfers nothing,
-as a window does), draw calls (one per batch, plus one per overlay: axes, static paths, moving
-paths, normals; one for all bounding spheres) and drawn entities.
+as a window does), draw calls (one per batch, plus one per overlay: axes, near paths, normals;
+one per path draw, static and moving; one for all bounding spheres), line segments drawn (paths and overlays) and drawn entities.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def _orbit(camera, degrees: float) -> None:
 
 def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_start=None,
           lod: bool = True, orbit_deg: float = 0.0, shading: str = "phong",
-          texture_filter: str = "trilinear", readback: bool = True) -> dict:
+          texture_filter: str = "trilinear", readback: bool = True, curves: bool = True) -> dict:
     from engine.ecs.scene import load_scene
 
     start = load_start if load_start is not None else time.perf_counter()
@@ -40,7 +40,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
     width, height = size or scene.window
     scene.aspect = width / height
     options = RenderOptions(lod=lod, shading=shading, texture_filter=texture_filter,
-                            axes=scene.desc.axes)
+                            axes=scene.desc.axes, curves=curves)
     start_time = scene.desc.start_time  # the clock runs from the scene's own start
     target = None
     rows = []
@@ -65,7 +65,10 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
             first = t3 - start
             continue  # the first frame (uploads) is reported apart
         rows.append((t3 - t0, dict(scene.timings), t2 - t1, t3 - t2,
-                     len(frame.batches) + len(frame.overlays) + (1 if len(frame.bounds) else 0)))
+                     len(frame.batches) + len(frame.overlays) + len(frame.paths)
+                     + (1 if len(frame.bounds) else 0),
+                     sum(int((d.paths.count[d.which, d.level] - 1).sum()) for d in frame.paths)
+                     + sum(len(o.colors) for o in frame.overlays)))
     total = np.array([r[0] for r in rows]) * 1e3
     systems = {k: float(np.mean([r[1][k] for r in rows])) for k in rows[0][1]} if rows else {}
     return {
@@ -80,6 +83,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "batching_ms": float(np.mean([r[2] for r in rows]) * 1e3) if rows else 0.0,
         "draw_ms": float(np.mean([r[3] for r in rows]) * 1e3) if rows else 0.0,
         "draw_calls": int(np.median([r[4] for r in rows])) if rows else 0,
+        "line_segments": int(np.median([r[5] for r in rows])) if rows else 0,
         "drawn_entities": scene.drawn_models,
         "total_entities": scene.total_models,
         "first_frame_s": float(first),

@@ -220,6 +220,7 @@ def test_paths_are_uploaded_once_and_only_per_chunk_data_is_per_frame(orbits, gl
     target.draw(frames[0])
     strips = target._overlays.paths
     buffers = {k: v[0].glo for k, v in strips._levels.items()}
+    assert buffers  # the levels drawn were uploaded
     for f in frames[1:]:
         target.draw(f)
     assert {k: v[0].glo for k, v in strips._levels.items() if k in buffers} == buffers

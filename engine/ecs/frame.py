@@ -170,7 +170,7 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
                           cam.near)
     pixels_per_unit = height / (2 * np.tan(np.radians(cam.fov_deg) / 2) * distance)
     handles, errors = _lod_table(scene.meshes)
-    if len(handles) <= 0:
+    if not len(handles):
         return mesh
     # per model, its mesh's levels (finest first; inf pads the shorter chains): the coarsest
     # one that is good enough wins, as a loop over the levels would leave it
