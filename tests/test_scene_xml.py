@@ -744,7 +744,12 @@ def _walk(groups):
 def test_solar_system_parses_fast(shared):
     path = shared / "seed-project" / "solar-system" / "scene.xml"
     s = read_scene(path, strict=True)                       # also warms the page cache
-    best = min(_timed(read_scene, path) for _ in range(2))
+    # timed against libxml2's own parse of the same file, interleaved, so that a loaded CI
+    # machine slows both: reading is about 5x the bare parse, a per-element regression 20x
+    best = parse = float("inf")
+    for _ in range(3):
+        best = min(best, _timed(read_scene, path))
+        parse = min(parse, _timed(etree.parse, str(path)))
     groups = list(_walk(s.groups))
     models = [m for g in groups for m in g.models]
     assert len(models) == 4016 and s.camera.kind == "free" and s.window == (1024, 768)
@@ -757,7 +762,7 @@ def test_solar_system_parses_fast(shared):
     lines = path.read_bytes().split(b"\n")
     for m in models[-50:]:
         assert lines[m.pos.line - 1][m.pos.column - 1:].startswith(b"<model"), m.pos
-    assert best < 1.5, f"solar system took {best:.2f} s"     # about 0.3 s on a slow 2-core VM
+    assert best < 10 * parse, f"solar system took {best:.2f} s, {best / parse:.1f}x lxml's parse"
 
 
 def _timed(fn, *args):
