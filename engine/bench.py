@@ -40,6 +40,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
     width, height = size or scene.window
     scene.aspect = width / height
     options = RenderOptions(lod=lod, shading=shading, texture_filter=texture_filter,
+                            progressive=True,  # frames as the window draws them
                             axes=scene.desc.axes, curves=curves)
     start_time = scene.desc.start_time  # the clock runs from the scene's own start
     target = None

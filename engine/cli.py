@@ -159,37 +159,74 @@ def cmd_render(args) -> int:
     from engine.backends import choose
 
     drawing, why = choose(args.backend)  # once: the budget, the message and the summary
-    scene, _, _ = _load(args, drawing.name)
-    options = RenderOptions(polygon=args.polygon, axes=scene.desc.axes and not args.no_axes,
-                            curves=not args.no_curves, bounds=args.bounds, normals=args.normals,
-                            cull_back=not args.no_cull, lod=not args.no_lod,
-                            shading=args.shading, texture_filter=args.texture_filter)
-    if args.time is None:
-        args.time = scene.desc.start_time
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
         _check_animation_output(args.output)
-    if args.backend == "auto":
-        print(f"engine: {why}", file=sys.stderr)
-    if animation:
+    with _local_farm(args, args.frames if animation else 1, drawing.name) as farm:
+        scene, _, _ = _load(args, drawing.name)
+        options = RenderOptions(polygon=args.polygon, axes=scene.desc.axes and not args.no_axes,
+                                curves=not args.no_curves, bounds=args.bounds,
+                                normals=args.normals, cull_back=not args.no_cull,
+                                lod=not args.no_lod, shading=args.shading,
+                                texture_filter=args.texture_filter)
+        if args.time is None:
+            args.time = scene.desc.start_time
+        if args.backend == "auto":
+            print(f"engine: {why}", file=sys.stderr)
+        if not animation:
+            used = render_frame(scene, args.time, args.size, options, backend=args.backend)
+            image = used.read_color()
+            save_image(image, args.output)
+            print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = "
+                  f"{args.time:g} s, {scene.drawn_models}/{scene.total_models} models drawn"
+                  f"{_skipped(scene)} ({used.name} backend)")
+            return 0
         from engine.render.offscreen import render_animation
 
         def progress(i, n):
             bar = "#" * (30 * i // n)
             print(f"\r[{bar:<30}] {i}/{n} frames", end="", file=sys.stderr, flush=True)
 
-        render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
-                         options, args.backend, progress if sys.stderr.isatty() else None)
+        with _cluster_farm(args) as cluster:
+            render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
+                             options, args.backend, progress if sys.stderr.isatty() else None,
+                             farm=cluster or farm)
+        workers = (f"{cluster.workers} cluster workers" if cluster else
+                   f"{farm.workers} workers" if farm else "1 worker")
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
-              f"{args.time:g} s ({drawing.name} backend)")
+              f"{args.time:g} s ({drawing.name} backend, {workers})")
         return 0
-    used = render_frame(scene, args.time, args.size, options, backend=args.backend)
-    image = used.read_color()
-    save_image(image, args.output)
-    print(f"wrote {args.output}: {image.shape[1]}x{image.shape[0]} at t = {args.time:g} s, "
-          f"{scene.drawn_models}/{scene.total_models} models drawn{_skipped(scene)} "
-          f"({used.name} backend)")
-    return 0
+
+
+@contextlib.contextmanager
+def _local_farm(args, frames: int, backend: str):
+    """The worker processes of ``--workers`` (default: every core, at most one per frame),
+    started now so that they load the scene while this process does; None for one worker, one
+    frame, or a ``--cluster``."""
+    from engine.core.errors import UsageError
+    from engine.render.farm import LocalFarm, SceneJob, default_workers
+
+    if args.cluster is not None and args.workers is not None:
+        raise UsageError("--workers is for this machine; a --cluster has its own workers")
+    workers = args.workers if args.workers is not None else default_workers(frames)
+    if args.cluster is not None or frames < 2 or workers < 2:
+        yield None
+        return
+    job = SceneJob(scene=os.path.abspath(args.scene),
+                   assets=tuple(os.path.abspath(a) for a in args.assets), backend=backend)
+    with LocalFarm(min(workers, frames), preload_job=job) as farm:
+        yield farm
+
+
+@contextlib.contextmanager
+def _cluster_farm(args):
+    if args.cluster is None:
+        yield None
+        return
+    from engine.render.cluster import ClusterFarm
+
+    with ClusterFarm(args.cluster) as farm:
+        yield farm
 
 
 def _check_animation_output(path: Path) -> None:
@@ -288,6 +325,15 @@ def _scene_arguments(parser: argparse.ArgumentParser, optional: bool = False) ->
     parser.add_argument("--strict", action="store_true", help="treat warnings as errors")
 
 
+def _farm_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", type=_count, default=None, metavar="K",
+                        help="worker processes drawing frames at once (default: every core; "
+                             "1: draw them in this process)")
+    parser.add_argument("--cluster", default=None, metavar="tcp://HOST:PORT",
+                        help="draw on the workers of this Dask scheduler instead (the scene's "
+                             "files are shipped to them; needs the [cluster] extra)")
+
+
 def _look_arguments(parser: argparse.ArgumentParser) -> None:
     from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS, RenderOptions
 
@@ -331,6 +377,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="render N frames (an animation: .gif, .webp or frames_%%04d.png)")
     render.add_argument("--fps", type=_positive, default=25.0, metavar="F",
                         help="frames per second of an animation (default 25)")
+    _farm_arguments(render)
     render.add_argument("--polygon", choices=("auto", "fill", "line"), default="auto",
                         help="auto: filled (lit with lights, else unlit) unless the scene has "
                              "no lights, textures or colours: then a white wireframe")

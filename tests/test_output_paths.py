@@ -201,7 +201,7 @@ def test_numbered_frames_need_their_folder_before_the_first_frame(scene, tmp_pat
     real = offscreen.render
     monkeypatch.setattr(offscreen, "render", lambda *a, **k: drawn.append(1) or real(*a, **k))
     assert engine_main(["render", str(scene), "-o", str(tmp_path / "missing" / "f_%d.png"),
-                        "--frames", "3", "--backend", "soft"]) == 2
+                        "--frames", "3", "--backend", "soft", "--workers", "1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "does not exist" in err
     assert drawn == []  # failed before any frame was rendered
@@ -221,7 +221,7 @@ def test_numbered_frames_are_all_or_nothing_on_an_error(scene, tmp_path, monkeyp
 
     monkeypatch.setattr(offscreen, "render", failing)
     assert engine_main(["render", str(scene), "-o", str(tmp_path / "f_%d.png"), "--frames",
-                        "5", "--backend", "soft"]) == 2
+                        "5", "--backend", "soft", "--workers", "1"]) == 2
     assert list(tmp_path.iterdir()) == []  # not two frames and a hidden folder
 
 

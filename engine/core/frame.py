@@ -63,6 +63,10 @@ class RenderOptions:
     lod: bool = True             # coarser meshes where the difference is under LOD_PIXELS
     shading: str = "phong"       # SHADING_MODES
     texture_filter: str = "trilinear"  # TEXTURE_FILTERS
+    #: the window's way: a path level not yet sampled is drawn at the finest level sampled and
+    #: sampled between frames (a fast first frame); False (renders, animations, checks): each
+    #: frame samples what it needs, so a frame is a function of t alone, whatever came before
+    progressive: bool = False
 
     def __post_init__(self):
         for name, allowed in (("polygon", POLYGON_MODES), ("shading", SHADING_MODES),

@@ -80,10 +80,15 @@ class PathLevels:
     def levels(self) -> int:
         return self.first.shape[1]
 
-    def drawable(self, level: np.ndarray) -> np.ndarray:
+    def drawable(self, level: np.ndarray, now: bool = False) -> np.ndarray:
         """``level`` where sampled, else the nearest finer level that is (level 0 is sampled
         on first need): a chunk is never drawn coarser than asked.  The first frame thus
-        samples the finest level only; :meth:`sample_one` adds the others later."""
+        samples the finest level only; :meth:`sample_one` adds the others later.  ``now``:
+        sample every level asked for first, and return ``level`` itself."""
+        if now:
+            for k in np.unique(level).tolist():
+                self.points(k)
+            return level
         self.points(0)
         ready = np.array([k in self._points for k in range(self.levels)])
         fallback = np.maximum.accumulate(np.where(ready, np.arange(self.levels), 0))

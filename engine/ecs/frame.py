@@ -78,7 +78,8 @@ class _PathOverlay:
         return chunk_spheres(self.paths, chunks, self._frames, self.paths.chunk_loop[chunks],
                              self._scale)
 
-    def draws(self, arrays, view, projection, eye, height: int, lod: bool):
+    def draws(self, arrays, view, projection, eye, height: int, lod: bool,
+              progressive: bool = False):
         """(PathDraws: the static chunks, keyed, then the moving ones; Lines: the chunks too
         near the camera for float32, in world space).  The static chunks' spheres are computed
         once, their choice kept while the camera and the view size stay."""
@@ -104,7 +105,7 @@ class _PathOverlay:
         self.paths.sample_one()  # a level the frame before wanted (not on the first frame)
         draws, close = [], []
         for which, level, near, key in parts:
-            level = self.paths.drawable(level)
+            level = self.paths.drawable(level, now=not progressive)
             far = ~near
             if far.any():
                 draws.append(PathDraw(self.paths, which[far], level[far], self._frames,
@@ -250,7 +251,8 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
 
 def _options_key(options: RenderOptions) -> tuple:
     return (options.polygon, options.cull_back, options.axes, options.curves, options.bounds,
-            options.normals, options.lod, options.shading, options.texture_filter)
+            options.normals, options.lod, options.shading, options.texture_filter,
+            options.progressive)
 
 
 def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: dict):
@@ -296,7 +298,8 @@ def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: 
     if options.curves:
         if "curves" not in cache:
             cache["curves"] = _PathOverlay(scene)
-        paths, near = cache["curves"].draws(arrays, view, projection, eye, height, options.lod)
+        paths, near = cache["curves"].draws(arrays, view, projection, eye, height, options.lod,
+                                            options.progressive)
         overlays.append(near)
     bounds = np.zeros((0, 4))
     if options.bounds:

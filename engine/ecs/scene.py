@@ -57,6 +57,7 @@ class Scene:
         retain_freed_memory()  # per-frame temporaries are reused, not faulted in every frame
         self.desc = desc
         self.path = desc.path
+        self.assets = [Path(a) for a in assets or []]  # the search folders (a render farm's)
         self.window = desc.window
         #: width / height the camera projects to (the window's, or a render's size)
         self.aspect = desc.window[0] / desc.window[1]

@@ -17,7 +17,7 @@ import numpy as np
 
 from engine.core.errors import EngineError, FormatError, MissingFileError
 from engine.io.inputs import describe_kind as _kind
-from engine.io.inputs import open_input
+from engine.io.inputs import open_input, rooted
 from engine.io.obj_read import read_obj
 from engine.io.budget import AssetCost
 from engine.io.scene_desc import AssetRef
@@ -29,7 +29,8 @@ def resolve(ref: AssetRef, search: list[Path]) -> Path:
     """The existing regular file ``ref`` names.  Raises FormatError listing every path tried,
     and what was wrong where something was there (a FIFO, a folder, a name too long)."""
     written = Path(ref.path)
-    tried = [written] if written.is_absolute() else [ref.base / written, *(d / written for d in search)]
+    tried = [Path(rooted(ref.path))] if written.is_absolute() else \
+        [ref.base / written, *(d / written for d in search)]
     found = []
     for candidate in tried:
         try:

@@ -10,6 +10,8 @@ already print ("cannot read model: is not a regular file (a FIFO)").
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import fcntl
 import os
 import stat
@@ -20,6 +22,30 @@ _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"),
 
 
 _MIB = 1024 * 1024
+
+
+#: The folder a render-farm worker unpacked a scene's files into (``engine.render.cluster``):
+#: an absolute path the scene names is looked up under it, as the files were on the client.
+_ROOT: contextvars.ContextVar[str | None] = contextvars.ContextVar("engine_input_root",
+                                                                  default=None)
+
+
+@contextlib.contextmanager
+def rooted_at(root: str):
+    """Within the block, absolute paths a scene names are found under ``root``."""
+    token = _ROOT.set(os.fspath(root))
+    try:
+        yield
+    finally:
+        _ROOT.reset(token)
+
+
+def rooted(path: str) -> str:
+    """``path``, under the current root (see :func:`rooted_at`) when it is absolute."""
+    root = _ROOT.get()
+    if root is None or not os.path.isabs(path) or path.startswith(root + os.sep):
+        return path
+    return os.path.join(root, path.lstrip(os.sep))
 
 
 class NotRegularFile(OSError):

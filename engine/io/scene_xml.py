@@ -47,6 +47,7 @@ from engine.core.steps import (
     CurveTranslate, GrowScale, Rotate, Scale, TimedRotate, TimedScale, Translate,
 )
 from engine.io.assets import resolve
+from engine.io.inputs import rooted
 from engine.io.scene_desc import (
     DEFAULT_WINDOW, AssetRef, GroupDesc, LightDesc, MaterialDesc, ModelDesc, SceneDesc,
 )
@@ -140,7 +141,7 @@ class _Reader(ViewReader):
             raise FormatError(f"more than {MAX_INCLUDES} includes in one scene", where)
         if len(self._stack) > MAX_GROUP_DEPTH:   # <xmls> chains nest files but not groups
             raise FormatError(f"includes are nested more than {MAX_GROUP_DEPTH} deep", where)
-        path = os.path.join(doc.base, written)
+        path = os.path.join(doc.base, rooted(written))
         if not os.path.lexists(path):  # beside the includer first, then in each --assets folder
             try:
                 path = os.fspath(resolve(AssetRef(written, Path(doc.base), where), self.search))

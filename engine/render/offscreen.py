@@ -17,6 +17,7 @@ keeps until it is written.
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import re
 from pathlib import Path
@@ -155,8 +156,41 @@ MAX_FRAME_MS = 655_350
 _FRAME_PATTERN = re.compile(r"^(?:[^%]|%%)*%0?[1-9]?[0-9]?d(?:[^%]|%%)*$")
 
 
-def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, start: float,
-                        size, options, backend: str, progress) -> None:
+def _frame_job(scene, size, options, backend: str, encode: str | None):
+    """The farm job of an animation of ``scene`` (the options resolved here, as ``render``
+    would, so that every worker draws the frame this process would)."""
+    from engine.render.farm import SceneJob
+
+    return SceneJob(scene=os.path.abspath(scene.path),
+                    assets=tuple(os.path.abspath(a) for a in scene.assets),
+                    size=tuple(size or scene.window),
+                    options=options if options is not None else RenderOptions(axes=scene.desc.axes),
+                    backend=backend, encode=encode)
+
+
+def _frames(scene, times, size, options, backend: str, progress, farm, encode: str | None):
+    """Each frame at ``times`` in order: arrays, or bytes in the format ``encode``; drawn here
+    (``farm`` None) or by the farm's workers."""
+    if farm is not None:
+        from engine.render.farm import frame_images
+
+        yield from frame_images(_frame_job(scene, size, options, backend, encode), times, farm,
+                                progress)
+        return
+    for i, t in enumerate(times):
+        rgb = render(scene, t, size, options, backend)
+        if encode is None:
+            yield rgb
+        else:
+            buffer = io.BytesIO()
+            to_image(rgb).save(buffer, format=encode)
+            yield buffer.getvalue()
+        if progress is not None:
+            progress(i + 1, len(times))
+
+
+def _render_frame_files(scene, folder: str, name: str, times, size, options, backend: str,
+                        progress, farm) -> None:
     """Numbered frames, all or nothing: rendered into a hidden folder beside them (made before
     the first frame, so a missing or read-only folder fails at once), then each put in place
     atomically; an error or a signal removes the hidden folder and any frame this run placed."""
@@ -173,17 +207,15 @@ def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, 
     except OSError as exc:
         raise UsageError(f"cannot write {os.path.join(folder, name)}: {exc.strerror}") from None
     placed = []
-    suffix = os.path.splitext(name)[1]  # staged in the frames' own format (PNG without one)
+    fmt = image_format(name % 0)  # staged in the frames' own format (PNG without a suffix)
     try:
-        for i in range(frames):
-            save_image(render(scene, start + i / fps, size, options, backend),
-                       os.path.join(staging, f"{i}{suffix}"))
-            if progress is not None:
-                progress(i + 1, frames)
-        for i in range(frames):
+        for i, encoded in enumerate(_frames(scene, times, size, options, backend, progress,
+                                            farm, fmt)):
+            _write_bytes(encoded, os.path.join(staging, str(i)))
+        for i in range(len(times)):
             target = os.path.join(folder, name % i)
             new = not os.path.lexists(target)
-            with open(os.path.join(staging, f"{i}{suffix}"), "rb") as done, \
+            with open(os.path.join(staging, str(i)), "rb") as done, \
                     atomic_output(target) as out:
                 shutil.copyfileobj(done, out)
             if new:
@@ -197,12 +229,23 @@ def _render_frame_files(scene, folder: str, name: str, frames: int, fps: float, 
         shutil.rmtree(staging, ignore_errors=True)
 
 
+def _write_bytes(data: bytes, path: str) -> None:
+    try:
+        with open(path, "wb") as out:
+            out.write(data)
+    except OSError as exc:  # a full disk: one line, and the caller removes the staging folder
+        raise UsageError(f"cannot write a frame into {os.path.dirname(path)}: "
+                         f"{exc.strerror}") from None
+
+
 def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
-                     size=None, options=None, backend: str = "soft", progress=None) -> int:
+                     size=None, options=None, backend: str = "soft", progress=None,
+                     farm=None) -> int:
     """Render ``frames`` frames from ``start`` at ``fps`` to an animated GIF/WebP, or to numbered
     PNGs when ``output`` contains a printf pattern (``frames_%04d.png``).  Every file is written
     atomically; an animation appears only once all its frames are done.  ``progress(i, n)`` is
-    called after each frame.  Returns the number of frames written."""
+    called as frames finish.  ``farm``: an ``engine.render.farm`` farm whose workers draw the
+    frames (the same bytes as drawing them here).  Returns the number of frames written."""
     path = os.fspath(output)
     name = os.path.basename(path)
     pattern = "%" in name
@@ -224,23 +267,20 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
         image_format(name % 0)
     from engine.backends import choose
 
+    backend = choose(backend)[0].name  # every worker draws with the one chosen here
     width, height = size or scene.window
-    check_budget(choose(backend)[0].name, width, height, 0 if pattern else frames,
-                 texture_pixels(scene))
+    check_budget(backend, width, height, 0 if pattern else frames, texture_pixels(scene))
+    times = [start + i / fps for i in range(frames)]
     if pattern:
-        _render_frame_files(scene, folder, name, frames, fps, start, size, options, backend,
-                            progress)
+        _render_frame_files(scene, folder, name, times, size, options, backend, progress, farm)
         return frames
     where = folder or "."  # fail before the first frame, not after the last
     if not os.path.isdir(where):
         raise UsageError(f"cannot write {path}: folder {where} does not exist")
     if not os.access(where, os.W_OK):
         raise UsageError(f"cannot write {path}: folder {where} is not writable")
-    images = []
-    for i in range(frames):
-        images.append(to_image(render(scene, start + i / fps, size, options, backend)))
-        if progress is not None:
-            progress(i + 1, frames)
+    images = [to_image(rgb) for rgb in _frames(scene, times, size, options, backend, progress,
+                                               farm, None)]
     with atomic_output(path) as out:
         images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
                        duration=round(duration), loop=0)

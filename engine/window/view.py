@@ -6,6 +6,8 @@ tests all change it the same way; nothing here imports pyglet.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from engine.core.frame import SHADING_MODES, TEXTURE_FILTERS, RenderOptions
 
 #: the time speeds that ``,`` and ``.`` step through
@@ -40,7 +42,8 @@ class ViewState:
     def init_view(self, scene, options: RenderOptions | None, t: float = 0.0,
                   paused: bool = False) -> None:
         self.scene = scene
-        self.options = options or RenderOptions()
+        # the window draws what is sampled and samples the rest between frames
+        self.options = replace(options or RenderOptions(), progressive=True)
         self.t, self.paused, self.scale_index = float(t), paused, TIME_SCALES.index(1.0)
         self.show_hud, self.show_help = True, False
         self.picked, self.selected = "", None  # the selection's name and entity

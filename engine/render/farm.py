@@ -1,0 +1,217 @@
+"""Rendering many frames at once: worker processes on this machine, or a Dask cluster.
+
+Frames are pure functions of t (``RenderOptions.progressive`` is off outside the window), so a
+frame drawn in any worker is the frame ``--workers 1`` draws, byte for byte.  The pieces:
+
+- :class:`SceneJob`: what a worker needs to draw frames of one scene (the scene file, its
+  ``--assets`` folders, size, options, backend, and the format frames come back in);
+- :func:`render_times`: a worker's task, a few frames of a job; each worker loads a scene once
+  and keeps it, with its backend, for every later task of the same scene;
+- :class:`LocalFarm`: ``K`` worker processes (``spawn``: a clean interpreter, no GL context
+  or thread inherited), which load the scene while the parent loads its own copy;
+- ``engine.render.cluster.ClusterFarm``: the same interface over a Dask cluster.
+
+A farm's :meth:`~LocalFarm.run` takes (function, args) tasks and yields ``(index, result)`` as
+tasks finish, keeping at most a few tasks per worker in flight (results are held only until the
+caller has placed them).  Ctrl-C or SIGTERM in the parent ends every worker at once: the workers
+ignore SIGINT (the terminal sends it to the whole process group) and are terminated by the
+parent, whose atomic outputs then leave nothing behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import os
+import signal
+import threading
+from dataclasses import dataclass
+
+from engine.core.errors import BackendError, EngineError
+from engine.core.frame import RenderOptions
+
+#: Tasks in flight per worker: enough that none idles between tasks, few enough that finished
+#: frames waiting for an earlier one stay few.
+IN_FLIGHT_PER_WORKER = 2
+
+
+@dataclass(frozen=True)
+class SceneJob:
+    """Frames of one scene as a worker draws them.  ``encode``: the Pillow format each frame
+    comes back in as bytes (``"PNG"`` for frame files), or None for the (h, w, 3) uint8 array
+    (an animation, an image to compare)."""
+
+    scene: str
+    assets: tuple[str, ...] = ()
+    size: tuple[int, int] | None = None
+    options: RenderOptions | None = None
+    backend: str = "soft"
+    encode: str | None = None
+
+    @property
+    def source(self) -> tuple:
+        """What identifies the loaded scene a worker keeps."""
+        return (self.scene, self.assets)
+
+
+def machine_cores() -> int:
+    """The cores this process may run on (a container's or taskset's limit, not the host's)."""
+    with contextlib.suppress(AttributeError):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def default_workers(frames: int) -> int:
+    """``--workers``' default: every core, but no more workers than frames."""
+    return max(1, min(machine_cores(), frames))
+
+
+def chunks(count: int, workers: int, most: int = 4) -> list[range]:
+    """Frame indices 0..count-1 in consecutive runs: at most ``most`` frames each (a task's
+    round trip is small next to a frame; a short run keeps the workers busy to the end), and
+    at least ``workers * IN_FLIGHT_PER_WORKER`` runs where there are that many frames."""
+    size = max(1, min(most, count // max(1, workers * IN_FLIGHT_PER_WORKER)))
+    return [range(start, min(start + size, count)) for start in range(0, count, size)]
+
+
+# --- the worker side ---------------------------------------------------------------------------
+
+#: (scene source) -> loaded Scene, per thread (a Dask worker may run several tasks at once)
+_kept = threading.local()
+
+
+def _scene(job: SceneJob):
+    """The worker's Scene for ``job``, loaded on first use; another scene replaces it (and its
+    backends), so a worker of ``engine check`` holds one scene at a time."""
+    from engine.ecs.scene import load_scene
+
+    held = getattr(_kept, "held", None)
+    if held is not None and held[0] == job.source:
+        return held[1]
+    if held is not None:
+        held[1].close()
+        _kept.held = None
+    scene = load_scene(job.scene, assets=list(job.assets) or None)
+    _kept.held = (job.source, scene)
+    return scene
+
+
+def render_times(job: SceneJob, times: list[float]) -> list:
+    """The frames of ``job`` at ``times``: arrays, or encoded bytes with ``job.encode``."""
+    from engine.render.offscreen import render, to_image
+
+    scene = _scene(job)
+    out = []
+    for t in times:
+        rgb = render(scene, t, job.size, job.options, job.backend)
+        if job.encode is None:
+            out.append(rgb)
+            continue
+        buffer = io.BytesIO()
+        to_image(rgb).save(buffer, format=job.encode)
+        out.append(buffer.getvalue())
+    return out
+
+
+def preload(job: SceneJob | None) -> None:
+    """A local worker's start: ignore Ctrl-C (the parent decides), say nothing (the parent
+    already printed the scene's warnings), and load the scene while the parent loads its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.disable(logging.WARNING)
+    if job is not None:
+        with contextlib.suppress(EngineError):  # the parent's own load reports it, once
+            _scene(job)
+
+
+def _ready() -> bool:
+    return True
+
+
+# --- the parent side ---------------------------------------------------------------------------
+
+
+class LocalFarm:
+    """``workers`` processes of this machine.  ``preload``: a job whose scene each worker loads
+    as it starts.  Use as a context manager; leaving it by an exception (Ctrl-C included)
+    terminates the workers at once."""
+
+    def __init__(self, workers: int, preload_job: SceneJob | None = None):
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.workers = workers
+        self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=preload, initargs=(preload_job,))
+        for _ in range(workers):  # start them all now: each loads the scene meanwhile
+            self._pool.submit(_ready)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, trace):
+        if kind is None:
+            self._pool.shutdown(wait=True)
+        else:
+            self.terminate()
+        return False
+
+    def terminate(self) -> None:
+        """End every worker now (a frame being drawn is abandoned) and wait for them."""
+        processes = list(getattr(self._pool, "_processes", {}).values())  # no public handle
+        for process in processes:
+            with contextlib.suppress(Exception):
+                process.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        for process in processes:
+            process.join(timeout=5)
+
+    def task(self, fn, job: SceneJob, *args) -> tuple:
+        """The task that runs ``fn(job, *args)`` in a worker (the files are all here)."""
+        return (fn, job, *args)
+
+    def run(self, tasks):
+        """Yield ``(index, result)`` of each ``(function, *args)`` task as it finishes."""
+        from concurrent.futures import FIRST_COMPLETED, wait
+        from concurrent.futures.process import BrokenProcessPool
+
+        pending, waiting = {}, iter(enumerate(tasks))
+        limit = self.workers * IN_FLIGHT_PER_WORKER
+        try:
+            while True:
+                for index, (fn, *args) in waiting:
+                    pending[self._pool.submit(fn, *args)] = index
+                    if len(pending) >= limit:
+                        break
+                if not pending:
+                    return
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield pending.pop(future), future.result()
+        except BrokenProcessPool:
+            raise BackendError("a render worker died (out of memory, or killed); rerun with "
+                               "fewer --workers") from None
+
+
+def ordered(results, count: int, progress=None, per_task=None):
+    """The results of a farm's ``run`` in task order (tasks done early wait for the ones before);
+    ``progress(done, total)`` after each task with the frames finished so far (``per_task``:
+    how many frames each task is; 1 by default)."""
+    held, upto, finished = {}, 0, 0
+    total = sum(per_task) if per_task is not None else count
+    for index, result in results:
+        held[index] = result
+        finished += per_task[index] if per_task is not None else 1
+        if progress is not None:
+            progress(finished, total)
+        while upto in held:
+            yield held.pop(upto)
+            upto += 1
+
+
+def frame_images(job: SceneJob, times: list[float], farm, progress=None):
+    """Each frame of ``job`` at ``times``, in order, drawn by ``farm``'s workers."""
+    runs = chunks(len(times), farm.workers)
+    tasks = [farm.task(render_times, job, [times[i] for i in run]) for run in runs]
+    for frames in ordered(farm.run(tasks), len(runs), progress, [len(r) for r in runs]):
+        yield from frames
