@@ -6,6 +6,7 @@
     engine run SCENE.xml [--backend gl|soft]     the interactive window
     engine bench SCENE.xml [--backend B] [--frames N] [--size WxH] [--json]
     engine bench --report DIR [--quick]          run time against error: DIR/report.md + plots
+    engine check SCENES... --golden DIR [...]    compare renders with golden images (CI)
     engine backends                              the render backends and whether they run here
 
 Every command is a function ``(args) -> exit code`` registered by ``build_parser``; user errors
@@ -145,6 +146,13 @@ def _count(text: str) -> int:
     return int(text)
 
 
+def _non_negative(text: str) -> float:
+    value = _seconds(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got '{text}'")
+    return value
+
+
 def _positive(text: str) -> float:
     value = _seconds(text)
     if value <= 0:
@@ -162,7 +170,8 @@ def cmd_render(args) -> int:
     animation = args.frames > 1 or "%" in args.output.name
     if animation:
         _check_animation_output(args.output)
-    with _local_farm(args, args.frames if animation else 1, drawing.name) as farm:
+    with _local_farm(args, args.frames if animation else 1, drawing.name) as farm, \
+            _cluster_farm(args if animation else None) as cluster:
         scene, _, _ = _load(args, drawing.name)
         options = RenderOptions(polygon=args.polygon, axes=scene.desc.axes and not args.no_axes,
                                 curves=not args.no_curves, bounds=args.bounds,
@@ -187,10 +196,9 @@ def cmd_render(args) -> int:
             bar = "#" * (30 * i // n)
             print(f"\r[{bar:<30}] {i}/{n} frames", end="", file=sys.stderr, flush=True)
 
-        with _cluster_farm(args) as cluster:
-            render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
-                             options, args.backend, progress if sys.stderr.isatty() else None,
-                             farm=cluster or farm)
+        render_animation(scene, args.output, args.frames, args.fps, args.time, args.size,
+                         options, args.backend, progress if sys.stderr.isatty() else None,
+                         farm=cluster or farm)
         workers = (f"{cluster.workers} cluster workers" if cluster else
                    f"{farm.workers} workers" if farm else "1 worker")
         print(f"wrote {args.output}: {args.frames} frames at {args.fps:g} fps from t = "
@@ -199,10 +207,10 @@ def cmd_render(args) -> int:
 
 
 @contextlib.contextmanager
-def _local_farm(args, frames: int, backend: str):
-    """The worker processes of ``--workers`` (default: every core, at most one per frame),
-    started now so that they load the scene while this process does; None for one worker, one
-    frame, or a ``--cluster``."""
+def _local_farm(args, frames: int, backend: str, preload: bool = True):
+    """The worker processes of ``--workers`` (default: every core, at most one per frame or
+    scene), started now so that they load the scene while this process does (``preload``);
+    None for one worker, one frame, or a ``--cluster``."""
     from engine.core.errors import UsageError
     from engine.render.farm import LocalFarm, SceneJob, default_workers
 
@@ -213,14 +221,17 @@ def _local_farm(args, frames: int, backend: str):
         yield None
         return
     job = SceneJob(scene=os.path.abspath(args.scene),
-                   assets=tuple(os.path.abspath(a) for a in args.assets), backend=backend)
+                   assets=tuple(os.path.abspath(a) for a in args.assets), backend=backend) \
+        if preload else None
     with LocalFarm(min(workers, frames), preload_job=job) as farm:
         yield farm
 
 
 @contextlib.contextmanager
 def _cluster_farm(args):
-    if args.cluster is None:
+    """The Dask cluster of ``--cluster``, connected now (an unreachable one fails before
+    anything is loaded); None without one, or without ``args``."""
+    if args is None or args.cluster is None:
         yield None
         return
     from engine.render.cluster import ClusterFarm
@@ -307,6 +318,34 @@ def cmd_bench(args) -> int:
                    texture_filter=args.texture_filter, readback=not args.no_readback)
     print(report(result, args.json))
     return 0
+
+
+def cmd_check(args) -> int:
+    from engine.backends import choose
+    from engine.render.check_report import write_check_report
+    from engine.render.golden import failed, relative, run_check, scene_list, summary
+
+    start = time.perf_counter()
+    scenes = scene_list(args.scenes)
+    if not scenes:
+        print("engine check: no scenes given (files, or folders holding *.xml)", file=sys.stderr)
+        return 2
+    backend = choose(args.backend)[0].name
+    times = args.time or [None]
+    look = {"shading": args.shading, "texture_filter": args.texture_filter}
+    with _local_farm(args, len(scenes), backend, preload=False) as farm, \
+            _cluster_farm(args) as cluster:
+        results = run_check(scenes, args.golden, times, cluster or farm, backend=backend,
+                            size=args.size, assets=args.assets, look=look,
+                            max_mae=args.max_mae, update=args.update,
+                            say=lambda text: print(printable(text), flush=True))
+    seconds = time.perf_counter() - start
+    settings = {"backend": backend, "size": args.size, "times": times,
+                "max_mae": args.max_mae, "golden": str(args.golden), "update": args.update,
+                **look}
+    written = write_check_report(results, args.report, settings, seconds)
+    print(f"{summary(results, seconds)}; report: {relative(written['html'])}")
+    return 1 if failed(results) else 0
 
 
 def cmd_backends(args) -> int:
@@ -441,6 +480,33 @@ def build_parser() -> argparse.ArgumentParser:
                             "bundled Newell teapot)")
     bench.set_defaults(run=cmd_bench,
                        timing_defaults={dest: bench.get_default(dest) for dest in timing})
+    check = commands.add_parser("check", help="render scenes and compare them with golden "
+                                "images (exit 1 when one differs); --update writes them")
+    check.add_argument("scenes", nargs="+", type=Path, metavar="SCENE.xml|DIR",
+                       help="scene files, or folders: every *.xml below them")
+    check.add_argument("--golden", type=Path, required=True, metavar="DIR",
+                       help="the golden PNGs, named after each scene's path below the scenes' "
+                            "common folder (NAME.png, NAME.tT.png for --time T)")
+    check.add_argument("--update", action="store_true",
+                       help="write the renders as the new goldens instead of comparing")
+    check.add_argument("--time", type=_seconds, action="append", default=None,
+                       metavar="SECONDS", help="check the scenes at this time (repeatable; "
+                                               "default: each scene's own start time)")
+    check.add_argument("--backend", default="soft",
+                       help="soft (default: the same pixels on every machine), gl or auto")
+    check.add_argument("--size", type=_size, default=None, metavar="WxH",
+                       help="image size (default: each scene's window)")
+    check.add_argument("--max-mae", type=_non_negative, default=1.0, metavar="X",
+                       help="the largest mean absolute difference per channel (0-255) that "
+                            "passes (default 1.0)")
+    check.add_argument("--report", type=Path, default=Path("check-report"), metavar="DIR",
+                       help="where report.json, index.html and the images of what did not "
+                            "pass are written (default ./check-report)")
+    check.add_argument("--assets", type=Path, action="append", default=[], metavar="DIR",
+                       help="another folder to look for models and textures in (repeatable)")
+    _farm_arguments(check)
+    _look_arguments(check)
+    check.set_defaults(run=cmd_check)
     backends = commands.add_parser("backends", help="list the render backends and whether "
                                    "they can run here")
     backends.set_defaults(run=cmd_backends)

@@ -31,14 +31,16 @@ from engine.render.farm import IN_FLIGHT_PER_WORKER, SceneJob
 CONNECT_TIMEOUT = 10
 
 
-def scene_files(scene: str, assets: tuple[str, ...] = ()) -> list[str]:
+def scene_files(scene: str, assets: tuple[str, ...] = (), desc=None) -> list[str]:
     """Every file loading ``scene`` reads: its XML files, then each model and texture found as
     loading finds them (what cannot be found is left out: the worker reports it as here).
-    Raises FormatError for XML that does not parse."""
+    ``desc``: the scene's description when read already.  Raises FormatError for XML that
+    does not parse."""
     from engine.io.assets import AssetCache
     from engine.io.scene_xml import read_scene
 
-    desc = read_scene(scene, assets=[Path(a) for a in assets] or None)
+    if desc is None:
+        desc = read_scene(scene, assets=[Path(a) for a in assets] or None)
     cache = AssetCache([Path(a) for a in assets])
     files = [os.path.abspath(f) for f in desc.files]
     stack = list(desc.groups)
@@ -56,10 +58,10 @@ def scene_files(scene: str, assets: tuple[str, ...] = ()) -> list[str]:
     return list(dict.fromkeys(files))
 
 
-def bundle(scene: str, assets: tuple[str, ...] = ()) -> dict:
+def bundle(scene: str, assets: tuple[str, ...] = (), desc=None) -> dict:
     """``{"digest": ..., "files": {absolute path: bytes}}`` of what ``scene`` reads."""
     files = {}
-    for path in scene_files(scene, assets):
+    for path in scene_files(scene, assets, desc):
         try:
             files[path] = Path(path).read_bytes()
         except OSError as exc:
@@ -104,11 +106,17 @@ def on_worker(shipped: dict, fn, job: SceneJob, *args):
 
     from engine.io.inputs import rooted, rooted_at
 
-    logging.getLogger("engine").setLevel(logging.ERROR)  # the client printed the warnings
-    root = unpack(shipped)
-    with rooted_at(root):
-        local = replace(job, scene=rooted(job.scene), assets=tuple(rooted(a) for a in job.assets))
-        return fn(local, *args)
+    logger = logging.getLogger("engine")
+    level = logger.level
+    logger.setLevel(logging.ERROR)  # the client printed the scene's warnings already
+    try:
+        root = unpack(shipped)
+        with rooted_at(root):
+            local = replace(job, scene=rooted(job.scene),
+                            assets=tuple(rooted(a) for a in job.assets))
+            return fn(local, *args)
+    finally:
+        logger.setLevel(level)
 
 
 # --- the client side ---------------------------------------------------------------------------
@@ -143,17 +151,18 @@ class ClusterFarm:
             self.client.close()
         return False
 
-    def _shipped(self, job: SceneJob):
+    def _shipped(self, job: SceneJob, desc=None):
         """The scattered bundle of ``job``'s scene, shipped once per scene."""
         if job.source not in self._bundles:
-            files = bundle(job.scene, job.assets)
+            files = bundle(job.scene, job.assets, desc)
             [future] = self.client.scatter([files], broadcast=True, hash=False)
             self._bundles[job.source] = future
         return self._bundles[job.source]
 
-    def task(self, fn, job: SceneJob, *args) -> tuple:
-        """The task that runs ``fn(job, *args)`` on a worker, with the scene's files shipped."""
-        return (on_worker, self._shipped(job), fn, job, *args)
+    def task(self, fn, job: SceneJob, *args, desc=None) -> tuple:
+        """The task that runs ``fn(job, *args)`` on a worker, with the scene's files shipped
+        (found from ``desc``, the scene's description, when the caller has read it)."""
+        return (on_worker, self._shipped(job, desc), fn, job, *args)
 
     def run(self, tasks):
         """Yield ``(index, result)`` of each ``(function, *args)`` task as it finishes."""
@@ -162,18 +171,22 @@ class ClusterFarm:
         waiting = iter(enumerate(tasks))
         index_of = {}
         limit = self.workers * IN_FLIGHT_PER_WORKER
-        stream = as_completed()
 
-        def submit_more():
+        def submit_more() -> list:
+            more = []
             for index, (fn, *args) in waiting:
                 future = self.client.submit(fn, *args, pure=False)
                 index_of[future.key] = index
                 self._futures.add(future)
-                stream.add(future)
+                more.append(future)
                 if len(self._futures) >= limit:
-                    return
+                    break
+            return more
 
-        submit_more()
+        first = submit_more()
+        if not first:
+            return
+        stream = as_completed(first, loop=self.client.loop)
         for future in stream:
             self._futures.discard(future)
             try:
@@ -184,4 +197,4 @@ class ClusterFarm:
                 raise BackendError(f"a cluster task failed: {type(exc).__name__}: {exc}") \
                     from None
             yield index_of.pop(future.key), result
-            submit_more()
+            stream.update(submit_more())

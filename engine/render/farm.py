@@ -166,8 +166,9 @@ class LocalFarm:
         for process in processes:
             process.join(timeout=5)
 
-    def task(self, fn, job: SceneJob, *args) -> tuple:
-        """The task that runs ``fn(job, *args)`` in a worker (the files are all here)."""
+    def task(self, fn, job: SceneJob, *args, desc=None) -> tuple:
+        """The task that runs ``fn(job, *args)`` in a worker (the files are all here; ``desc``,
+        the scene's description when the caller has it, is for a cluster's shipping)."""
         return (fn, job, *args)
 
     def run(self, tasks):
@@ -209,9 +210,10 @@ def ordered(results, count: int, progress=None, per_task=None):
             upto += 1
 
 
-def frame_images(job: SceneJob, times: list[float], farm, progress=None):
-    """Each frame of ``job`` at ``times``, in order, drawn by ``farm``'s workers."""
+def frame_images(job: SceneJob, times: list[float], farm, progress=None, desc=None):
+    """Each frame of ``job`` at ``times``, in order, drawn by ``farm``'s workers (``desc``: the
+    scene's description, when loaded already)."""
     runs = chunks(len(times), farm.workers)
-    tasks = [farm.task(render_times, job, [times[i] for i in run]) for run in runs]
+    tasks = [farm.task(render_times, job, [times[i] for i in run], desc=desc) for run in runs]
     for frames in ordered(farm.run(tasks), len(runs), progress, [len(r) for r in runs]):
         yield from frames
