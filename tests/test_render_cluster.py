@@ -125,3 +125,21 @@ def test_without_dask_the_cluster_option_says_what_to_install(tmp_path, capsys, 
     assert main(["render", str(ANIMATION), "-o", str(tmp_path / "a.gif"), "--frames", "3",
                  "--cluster", "tcp://127.0.0.1:9"]) == 2
     assert "pip install 'cg-scene-engine[cluster]'" in capsys.readouterr().err
+
+
+def test_check_on_a_cluster_gives_the_local_verdicts(tmp_path, local_cluster):
+    import json
+
+    scenes = [ROOT / "examples" / name for name in ("animation.xml", "primitives.xml")]
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<world><group>")  # cannot even be read to ship it: one error line
+    golden = tmp_path / "golden"
+    # the same scenes each time: their names are their paths below the scenes' common folder
+    assert main(["check", *map(str, scenes), str(bad), "--golden", str(golden), "--update",
+                 "--report", str(tmp_path / "r0"), "--size", "64x48", "--workers", "1"]) == 1
+    assert main(["check", *map(str, scenes), str(bad), "--golden", str(golden), "--report",
+                 str(tmp_path / "r1"), "--size", "64x48", "--cluster",
+                 local_cluster.scheduler_address]) == 1
+    data = json.loads((tmp_path / "r1" / "report.json").read_text())
+    assert [(r["status"], r["mae"]) for r in data["results"]] == [("pass", 0.0), ("pass", 0.0),
+                                                                  ("error", None)]

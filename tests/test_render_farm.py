@@ -114,11 +114,12 @@ def _group(pgid: int) -> list[int]:
 
 
 def _start_long_render(tmp_path) -> subprocess.Popen:
-    """A render that takes minutes, its workers drawing (tasks of four frames of about half a
-    second each: a worker left to finish its task would keep the parent seconds)."""
+    """A render that takes minutes, its workers drawing: three, the parent and two spawned
+    ones (tasks of four frames of about half a second each: a worker left to finish its task
+    would keep the parent seconds)."""
     proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "render", str(ANIMATION),
                              "-o", str(tmp_path / "f_%05d.png"), "--frames", "5000", "--size",
-                             "2560x1920", "--backend", "soft", "--workers", "2"],
+                             "2560x1920", "--backend", "soft", "--workers", "3"],
                             env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     deadline = time.monotonic() + 90

@@ -45,6 +45,9 @@ def configure_logging() -> None:
     root = logging.getLogger()
     if not any(isinstance(h, _CurrentStderr) for h in root.handlers):
         handler = _CurrentStderr()
+        # the handler's own level too: a library's logger set to INFO (Dask's) propagates its
+        # records here past the root's level
+        handler.setLevel(logging.WARNING)
         handler.setFormatter(_PrintableFormatter())
         root.addHandler(handler)
     root.setLevel(logging.WARNING)

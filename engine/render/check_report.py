@@ -35,7 +35,7 @@ def write_check_report(results, folder: Path, settings: dict, seconds: float) ->
     for r in results:
         entry = {k: _number(getattr(r, k)) for k in ("scene", "time", "golden", "status", "mae",
                                                       "over_32", "chamfer", "seconds",
-                                                      "message")}
+                                                      "message", "warnings")}
         if r.status in ("fail", "missing") and r.images:
             entry["images"] = {}
             for kind, image in r.images.items():

@@ -106,9 +106,9 @@ def on_worker(shipped: dict, fn, job: SceneJob, *args):
 
     from engine.io.inputs import rooted, rooted_at
 
-    logger = logging.getLogger("engine")
-    level = logger.level
-    logger.setLevel(logging.ERROR)  # the client printed the scene's warnings already
+    logger = logging.getLogger("engine")  # the client printed the scene's warnings already
+    quiet, propagate, logger.propagate = logging.NullHandler(), logger.propagate, False
+    logger.addHandler(quiet)
     try:
         root = unpack(shipped)
         with rooted_at(root):
@@ -116,7 +116,8 @@ def on_worker(shipped: dict, fn, job: SceneJob, *args):
                             assets=tuple(rooted(a) for a in job.assets))
             return fn(local, *args)
     finally:
-        logger.setLevel(level)
+        logger.removeHandler(quiet)
+        logger.propagate = propagate
 
 
 # --- the client side ---------------------------------------------------------------------------
@@ -174,13 +175,15 @@ class ClusterFarm:
 
         def submit_more() -> list:
             more = []
-            for index, (fn, *args) in waiting:
+            while len(self._futures) < limit:
+                item = next(waiting, None)
+                if item is None:
+                    break
+                index, (fn, *args) = item
                 future = self.client.submit(fn, *args, pure=False)
                 index_of[future.key] = index
                 self._futures.add(future)
                 more.append(future)
-                if len(self._futures) >= limit:
-                    break
             return more
 
         first = submit_more()

@@ -97,6 +97,15 @@ def _scene(job: SceneJob):
     return scene
 
 
+def forget() -> None:
+    """Close and drop this thread's kept scene (a caller drawing in its own process, whose
+    files may change before its next call)."""
+    held = getattr(_kept, "held", None)
+    _kept.held = None
+    if held is not None:
+        held[1].close()
+
+
 def render_times(job: SceneJob, times: list[float]) -> list:
     """The frames of ``job`` at ``times``: arrays, or encoded bytes with ``job.encode``."""
     from engine.render.offscreen import render, to_image
@@ -115,10 +124,11 @@ def render_times(job: SceneJob, times: list[float]) -> list:
 
 
 def preload(job: SceneJob | None) -> None:
-    """A local worker's start: ignore Ctrl-C (the parent decides), say nothing (the parent
-    already printed the scene's warnings), and load the scene while the parent loads its own."""
+    """A local worker's start: ignore Ctrl-C (the parent decides), print no warning (the
+    parent printed the scene's; ``engine check`` collects its own), and load the scene while
+    the parent loads its own."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    logging.disable(logging.WARNING)
+    logging.getLogger().addHandler(logging.NullHandler())  # instead of Python's last resort
     if job is not None:
         with contextlib.suppress(EngineError):  # the parent's own load reports it, once
             _scene(job)
@@ -132,18 +142,23 @@ def _ready() -> bool:
 
 
 class LocalFarm:
-    """``workers`` processes of this machine.  ``preload``: a job whose scene each worker loads
-    as it starts.  Use as a context manager; leaving it by an exception (Ctrl-C included)
-    terminates the workers at once."""
+    """``workers`` drawing at once on this machine: this process and ``workers - 1`` spawned
+    ones (so ``--workers 2`` on two cores loads the scene twice, not three times, and no core
+    waits).  ``preload_job``: a job whose scene each spawned worker loads as it starts.  Use as
+    a context manager; leaving it by an exception (Ctrl-C included) terminates the workers at
+    once."""
 
     def __init__(self, workers: int, preload_job: SceneJob | None = None):
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
+        if workers < 2:
+            raise ValueError(f"a farm has at least 2 workers, got {workers}")
         self.workers = workers
-        self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+        spawned = workers - 1
+        self._pool = ProcessPoolExecutor(spawned, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=preload, initargs=(preload_job,))
-        for _ in range(workers):  # start them all now: each loads the scene meanwhile
+        for _ in range(spawned):  # start them all now: each loads the scene meanwhile
             self._pool.submit(_ready)
 
     def __enter__(self):
@@ -172,21 +187,32 @@ class LocalFarm:
         return (fn, job, *args)
 
     def run(self, tasks):
-        """Yield ``(index, result)`` of each ``(function, *args)`` task as it finishes."""
+        """Yield ``(index, result)`` of each ``(function, *args)`` task as it finishes.  The
+        spawned workers keep IN_FLIGHT_PER_WORKER tasks each; this process takes the next task
+        itself whenever none of theirs is done."""
         from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
         pending, waiting = {}, iter(enumerate(tasks))
-        limit = self.workers * IN_FLIGHT_PER_WORKER
+        limit = (self.workers - 1) * IN_FLIGHT_PER_WORKER
         try:
             while True:
-                for index, (fn, *args) in waiting:
-                    pending[self._pool.submit(fn, *args)] = index
-                    if len(pending) >= limit:
+                while len(pending) < limit:
+                    item = next(waiting, None)
+                    if item is None:
                         break
-                if not pending:
-                    return
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    index, (fn, *args) = item
+                    pending[self._pool.submit(fn, *args)] = index
+                done = [future for future in pending if future.done()]
+                if not done:
+                    mine = next(waiting, None)
+                    if mine is not None:
+                        index, (fn, *args) = mine
+                        yield index, fn(*args)
+                        continue
+                    if not pending:
+                        return
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     yield pending.pop(future), future.result()
         except BrokenProcessPool:
@@ -210,10 +236,18 @@ def ordered(results, count: int, progress=None, per_task=None):
             upto += 1
 
 
-def frame_images(job: SceneJob, times: list[float], farm, progress=None, desc=None):
-    """Each frame of ``job`` at ``times``, in order, drawn by ``farm``'s workers (``desc``: the
-    scene's description, when loaded already)."""
+def frame_images(job: SceneJob, times: list[float], farm, progress=None, scene=None):
+    """Each frame of ``job`` at ``times``, in order, drawn by ``farm``'s workers.  ``scene``:
+    the job's scene, loaded here already: the tasks this process takes draw with it (and a
+    cluster ships the files its description names)."""
     runs = chunks(len(times), farm.workers)
+    desc = scene.desc if scene is not None else None
     tasks = [farm.task(render_times, job, [times[i] for i in run], desc=desc) for run in runs]
-    for frames in ordered(farm.run(tasks), len(runs), progress, [len(r) for r in runs]):
-        yield from frames
+    if scene is not None:
+        _kept.held = (job.source, scene)
+    try:
+        for frames in ordered(farm.run(tasks), len(runs), progress, [len(r) for r in runs]):
+            yield from frames
+    finally:
+        if scene is not None and getattr(_kept, "held", (None, None))[1] is scene:
+            _kept.held = None  # the caller's scene, not ours to keep

@@ -15,6 +15,7 @@ the chamfer distance between the two drawings.  An image passes when its MAE is 
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core.console import KeptWarnings
 from engine.core.errors import EngineError, UsageError
 
 #: The default ``--max-mae``: a change that moves no pixel by more than a rounding passes.
@@ -41,6 +43,7 @@ class Result:
     chamfer: float | None = None  # line art only
     seconds: float = 0.0          # the scene's load and draw, in its worker
     message: str = ""
+    warnings: list = field(default_factory=list)  # what loading and drawing warned about
     images: dict = field(default_factory=dict, repr=False)  # render, golden, diff (arrays)
 
 
@@ -80,6 +83,9 @@ def check_scene(job, times: list[float | None], look: dict) -> dict:
     from engine.render.offscreen import render
 
     start = time.perf_counter()
+    logger, kept = logging.getLogger("engine"), KeptWarnings()
+    propagate, logger.propagate = logger.propagate, False  # they go in the report instead
+    logger.addHandler(kept)
     try:
         scene = _scene(job)
         options = replace(RenderOptions(axes=scene.desc.axes), **look)
@@ -87,8 +93,11 @@ def check_scene(job, times: list[float | None], look: dict) -> dict:
                          job.backend) for t in times]
     except EngineError as exc:  # the scene's own fault: one line in the report
         return {"error": str(exc), "seconds": time.perf_counter() - start}
+    finally:
+        logger.removeHandler(kept)
+        logger.propagate = propagate
     return {"images": images, "line_art": not fills(scene, options.polygon),
-            "seconds": time.perf_counter() - start}
+            "warnings": kept.messages, "seconds": time.perf_counter() - start}
 
 
 def _read_png(path: Path) -> np.ndarray:
@@ -139,7 +148,7 @@ def run_check(scenes: list[Path], golden: Path, times: list[float | None], farm,
     """Check every scene at every time; ``say(line)`` as each scene finishes (in the order
     given); the results in that order.  ``farm``: a LocalFarm or ClusterFarm, or None to draw
     here."""
-    from engine.render.farm import SceneJob
+    from engine.render.farm import SceneJob, ordered
 
     names = golden_names(scenes, times)
     jobs = [SceneJob(scene=str(s), assets=tuple(os.path.abspath(a) for a in assets), size=size,
@@ -147,16 +156,16 @@ def run_check(scenes: list[Path], golden: Path, times: list[float | None], farm,
     look = look or {}
     outcomes = _outcomes(jobs, times, look, farm)
     results = []
-    from engine.render.farm import ordered
-
     for k, outcome in enumerate(ordered(outcomes, len(jobs))):
         for name, t, image in zip(names[k], times, outcome.get("images") or [None] * len(times)):
             result = Result(scene=relative(scenes[k]), time=t, golden=name,
-                            seconds=outcome["seconds"])
+                            seconds=outcome["seconds"], warnings=outcome.get("warnings", []))
             if "error" in outcome:
                 result.status, result.message = "error", outcome["error"]
             else:
                 judge(result, image, golden / name, outcome["line_art"], max_mae, update)
+            if result.status in ("pass", "updated"):
+                result.images = {}  # only what did not pass is shown: hundreds of scenes fit
             results.append(result)
             say(line(result))
     return results
@@ -165,8 +174,13 @@ def run_check(scenes: list[Path], golden: Path, times: list[float | None], farm,
 def _outcomes(jobs, times, look, farm):
     """``(index, outcome)`` of each scene's task as it finishes."""
     if farm is None:
+        from engine.render.farm import forget
+
         for k, job in enumerate(jobs):
-            yield k, check_scene(job, times, look)
+            try:
+                yield k, check_scene(job, times, look)
+            finally:
+                forget()  # not kept past this run: its files may change before the next
         return
     tasks, early = [], {}
     for k, job in enumerate(jobs):
@@ -175,8 +189,13 @@ def _outcomes(jobs, times, look, farm):
         except EngineError as exc:  # a cluster could not read it to ship it
             early[k] = {"error": str(exc), "seconds": 0.0}
     yield from early.items()
-    for position, outcome in farm.run([task for _, task in tasks]):
-        yield tasks[position][0], outcome
+    from engine.render.farm import forget
+
+    try:
+        for position, outcome in farm.run([task for _, task in tasks]):
+            yield tasks[position][0], outcome
+    finally:
+        forget()  # the last scene this process checked itself (a local farm's share)
 
 
 def relative(path: Path) -> str:
@@ -198,6 +217,9 @@ def line(result: Result) -> str:
         parts.append(f"chamfer {result.chamfer:.2f} px")
     if result.message:
         parts.append(result.message)
+    if result.warnings:
+        count = len(result.warnings)
+        parts.append(f"{count} warning{'s' * (count != 1)}, the first: {result.warnings[0]}")
     shown = f" ({'; '.join(parts)})" if parts else ""
     return f"{head}{shown} [{result.seconds:.2f} s]"
 

@@ -175,7 +175,7 @@ def _frames(scene, times, size, options, backend: str, progress, farm, encode: s
         from engine.render.farm import frame_images
 
         yield from frame_images(_frame_job(scene, size, options, backend, encode), times, farm,
-                                progress, scene.desc)
+                                progress, scene)
         return
     for i, t in enumerate(times):
         rgb = render(scene, t, size, options, backend)
