@@ -172,6 +172,11 @@ def cmd_render(args) -> int:
         _check_animation_output(args.output)
     with _local_farm(args, args.frames if animation else 1, drawing.name) as farm, \
             _cluster_farm(args if animation else None) as cluster:
+        if cluster is not None:  # its workers load the scene while this process does
+            from engine.render.farm import SceneJob
+
+            cluster.prepare(SceneJob(scene=os.path.abspath(args.scene),
+                                     assets=tuple(os.path.abspath(a) for a in args.assets)))
         scene, _, _ = _load(args, drawing.name)
         options = RenderOptions(polygon=args.polygon, axes=scene.desc.axes and not args.no_axes,
                                 curves=not args.no_curves, bounds=args.bounds,

@@ -175,3 +175,24 @@ def test_a_worker_killed_mid_run_is_one_line_and_nothing_left(tmp_path):
     assert proc.returncode == 2 and "a render worker died" in err and "Traceback" not in err
     assert _gone(proc.pid)
     assert not list(tmp_path.iterdir())
+
+
+def test_workers_die_with_a_killed_parent(tmp_path):
+    """SIGKILL runs nothing of the parent: the workers must notice by themselves."""
+    proc = _start_long_render(tmp_path)
+    workers = _workers_of(proc.pid)
+    proc.kill()
+    proc.wait(timeout=30)
+    deadline = time.monotonic() + 5
+    while any(Path("/proc", str(w)).exists() and _alive(w) for w in workers) \
+            and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [w for w in workers if Path("/proc", str(w)).exists() and _alive(w)]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"

@@ -141,13 +141,24 @@ class ClusterFarm:
         self.workers = max(1, sum(self.client.nthreads().values()))
         self._bundles: dict[tuple, object] = {}
         self._futures: set = set()
+        self._loading: list = []  # prepare()'s tasks, held so that they are not forgotten
+
+    def prepare(self, job: SceneJob) -> None:
+        """Ship ``job``'s scene now and have every worker load it, while the client loads its
+        own copy (the client reads the XML once more to find the files)."""
+        from engine.render.farm import load_only
+
+        shipped = self._shipped(job)
+        for address in self.client.scheduler_info()["workers"]:
+            self._loading.append(self.client.submit(on_worker, shipped, load_only, job,
+                                                    workers=[address], pure=False))
 
     def __enter__(self):
         return self
 
     def __exit__(self, kind, value, trace):
-        if self._futures:  # Ctrl-C or an error: the cluster forgets what is left
-            self.client.cancel(list(self._futures))
+        if self._futures or self._loading:  # Ctrl-C or an error: the cluster forgets the rest
+            self.client.cancel(list(self._futures) + self._loading)
         if self._own:
             self.client.close()
         return False

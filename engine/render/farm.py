@@ -26,6 +26,7 @@ import logging
 import os
 import signal
 import threading
+import time
 from dataclasses import dataclass
 
 from engine.core.errors import BackendError, EngineError
@@ -123,15 +124,46 @@ def render_times(job: SceneJob, times: list[float]) -> list:
     return out
 
 
-def preload(job: SceneJob | None) -> None:
-    """A local worker's start: ignore Ctrl-C (the parent decides), print no warning (the
-    parent printed the scene's; ``engine check`` collects its own), and load the scene while
-    the parent loads its own."""
+#: Linux's prctl option that signals a process when the one that started it dies.
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with(parent: int) -> None:
+    """End this worker when ``parent`` dies, even by SIGKILL (nothing of it runs then): each
+    worker holds the task queue's write end too, so none would ever see it close.  Linux's
+    parent-death signal where there is one, else a thread that watches the parent."""
+    from engine.core.memory import _libc
+
+    libc = _libc()
+    prctl = getattr(libc, "prctl", None) if libc is not None else None
+    if prctl is None or prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+        def watch():
+            while os.getppid() == parent:
+                time.sleep(0.5)
+            os._exit(1)
+
+        threading.Thread(target=watch, daemon=True, name="parent-watch").start()
+    if os.getppid() != parent:  # it died before the signal was armed
+        os._exit(1)
+
+
+def preload(job: SceneJob | None, parent: int | None = None) -> None:
+    """A local worker's start: die with the parent, ignore Ctrl-C (the parent decides), print
+    no warning (the parent printed the scene's; ``engine check`` collects its own), and load
+    the scene while the parent loads its own."""
+    if parent is not None:
+        _die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.getLogger().addHandler(logging.NullHandler())  # instead of Python's last resort
     if job is not None:
         with contextlib.suppress(EngineError):  # the parent's own load reports it, once
             _scene(job)
+
+
+def load_only(job: SceneJob) -> None:
+    """A task that only loads (and keeps) ``job``'s scene: a cluster worker's head start."""
+    with contextlib.suppress(EngineError):  # the client's own load reports it, once
+        _scene(job)
 
 
 def _ready() -> bool:
@@ -157,7 +189,8 @@ class LocalFarm:
         self.workers = workers
         spawned = workers - 1
         self._pool = ProcessPoolExecutor(spawned, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=preload, initargs=(preload_job,))
+                                         initializer=preload,
+                                         initargs=(preload_job, os.getpid()))
         for _ in range(spawned):  # start them all now: each loads the scene meanwhile
             self._pool.submit(_ready)
 
