@@ -156,3 +156,20 @@ def test_warnings_are_reported_per_scene_not_printed(scenes, tmp_path, capsys, w
     assert "nowhere.3d" in lost and "warning" not in captured.err
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     assert len(data["results"][0]["warnings"]) == 1 and data["results"][1]["warnings"] == []
+
+
+def test_a_moved_wireframe_gets_its_chamfer_distance(scenes, tmp_path, capsys):
+    from engine.ecs.scene import load_scene
+    from engine.render.metrics import chamfer, foreground
+    from engine.render.offscreen import render
+
+    wire, golden, report = scenes / "wire.xml", tmp_path / "golden", tmp_path / "report"
+    assert _check(wire, "--golden", golden, "--update", "--report", report) == 0
+    wire.write_text(WIRE.format(model=BOX).replace("x='0' y='1' z='3'", "x='0.1' y='1' z='3'"))
+    assert _check(wire, "--golden", golden, "--report", report, "--max-mae", "255") == 0
+    entry = json.loads((report / "report.json").read_text())["results"][0]
+    now = render(load_scene(wire), 0.0, backend="soft")
+    before = np.asarray(Image.open(golden / "wire.png").convert("RGB"))
+    assert entry["status"] == "pass" and entry["chamfer"] > 0.1
+    assert entry["chamfer"] == pytest.approx(chamfer(foreground(now), foreground(before)))
+    assert f"chamfer {entry['chamfer']:.2f} px" in capsys.readouterr().out

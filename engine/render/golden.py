@@ -133,9 +133,13 @@ def judge(result: Result, image: np.ndarray, golden: Path, line_art: bool, max_m
         result.message = (f"size {image.shape[1]}x{image.shape[0]}, golden "
                           f"{expected.shape[1]}x{expected.shape[0]}")
         return
+    if np.array_equal(image, expected):  # the usual answer in CI, and each measure's zero
+        result.mae, result.over_32 = 0.0, 0.0
+        result.chamfer = 0.0 if line_art else None
+        return
     result.mae = mae(image, expected)
     result.over_32 = fraction_over(image, expected, 32)
-    if line_art:
+    if line_art:  # a distance transform: about half a second at 512x512
         result.chamfer = chamfer(foreground(image), foreground(expected))
     result.images["diff"] = np.abs(image.astype(np.int16) - expected).max(axis=2).astype(np.uint8)
     if not result.mae <= max_mae:
