@@ -32,3 +32,22 @@ def teapot() -> Path:
     from generator.data import TEAPOT
 
     return TEAPOT
+
+
+@pytest.fixture(scope="session")
+def examples(tmp_path_factory) -> Path:
+    """A copy of examples/ with the models and textures examples/build.py writes (they are not
+    committed), built once per test run: scenes of a known look for tests that need any."""
+    import importlib.util
+    import shutil
+
+    source = Path(__file__).resolve().parents[1] / "examples"
+    folder = tmp_path_factory.mktemp("examples")
+    for xml in source.glob("*.xml"):
+        shutil.copy(xml, folder)
+    shutil.copytree(source / "parts", folder / "parts")
+    spec = importlib.util.spec_from_file_location("examples_build_shared", source / "build.py")
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    build.build(folder)
+    return folder

@@ -17,8 +17,6 @@ from PIL import Image
 from engine.cli import main
 from engine.render.golden import golden_names
 
-ROOT = Path(__file__).resolve().parents[1]
-
 LIT = ("<world><window width='40' height='30'/><camera><position x='{x}' y='2' z='4'/>"
        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='3' posY='4' "
        "posZ='5'/></lights><group><transform><rotate time='4' x='0' y='1' z='0'/></transform>"
@@ -26,16 +24,20 @@ LIT = ("<world><window width='40' height='30'/><camera><position x='{x}' y='2' z
 WIRE = ("<world><window width='40' height='30'/><camera><position x='0' y='1' z='3'/>"
         "<lookAt x='0' y='0' z='0'/></camera><group><models><model file='{model}'/></models>"
         "</group></world>")
-BOX = ROOT / "examples" / "models" / "box_1_1.3d"
 
 
 @pytest.fixture
-def scenes(tmp_path):
+def box(examples) -> Path:
+    return examples / "models" / "box_1_1.3d"
+
+
+@pytest.fixture
+def scenes(tmp_path, box):
     """Two scenes named scene.xml in two folders (a course's students), and a wireframe."""
     for who, x in (("ana", 2), ("rui", -2)):
         (tmp_path / who).mkdir()
-        (tmp_path / who / "scene.xml").write_text(LIT.format(x=x, model=BOX))
-    (tmp_path / "wire.xml").write_text(WIRE.format(model=BOX))
+        (tmp_path / who / "scene.xml").write_text(LIT.format(x=x, model=box))
+    (tmp_path / "wire.xml").write_text(WIRE.format(model=box))
     return tmp_path
 
 
@@ -66,11 +68,11 @@ def test_update_then_check_passes_and_names_keep_same_named_scenes_apart(scenes,
 
 
 def test_a_changed_scene_fails_with_its_measures_and_the_page_shows_it(scenes, tmp_path,
-                                                                       capsys):
+                                                                       capsys, box):
     golden, report = tmp_path / "golden", tmp_path / "report"
     ana = scenes / "ana" / "scene.xml"
     assert _check(ana, "--golden", golden, "--update", "--report", report) == 0
-    ana.write_text(LIT.format(x=2.3, model=BOX))  # the camera moved a little
+    ana.write_text(LIT.format(x=2.3, model=box))  # the camera moved a little
     capsys.readouterr()
     assert _check(ana, "--golden", golden, "--report", report) == 1
     line = capsys.readouterr().out.splitlines()[0]
@@ -122,10 +124,10 @@ def test_times_give_one_image_each(scenes, tmp_path, capsys):
     assert golden_names([Path("/x/a.xml")], [None, 2.0]) == [["a.png", "a.t2.png"]]
 
 
-def test_one_worker_and_two_give_the_same_report(scenes, tmp_path):
+def test_one_worker_and_two_give_the_same_report(scenes, tmp_path, box):
     golden = tmp_path / "golden"
     assert _check(scenes, "--golden", golden, "--update", "--report", tmp_path / "r0") == 0
-    (scenes / "rui" / "scene.xml").write_text(LIT.format(x=-2.4, model=BOX))
+    (scenes / "rui" / "scene.xml").write_text(LIT.format(x=-2.4, model=box))
     reports = []
     for k in ("1", "2"):
         assert _check(scenes, "--golden", golden, "--workers", k, "--report",
@@ -158,14 +160,14 @@ def test_warnings_are_reported_per_scene_not_printed(scenes, tmp_path, capsys, w
     assert len(data["results"][0]["warnings"]) == 1 and data["results"][1]["warnings"] == []
 
 
-def test_a_moved_wireframe_gets_its_chamfer_distance(scenes, tmp_path, capsys):
+def test_a_moved_wireframe_gets_its_chamfer_distance(scenes, tmp_path, capsys, box):
     from engine.ecs.scene import load_scene
     from engine.render.metrics import chamfer, foreground
     from engine.render.offscreen import render
 
     wire, golden, report = scenes / "wire.xml", tmp_path / "golden", tmp_path / "report"
     assert _check(wire, "--golden", golden, "--update", "--report", report) == 0
-    wire.write_text(WIRE.format(model=BOX).replace("x='0' y='1' z='3'", "x='0.1' y='1' z='3'"))
+    wire.write_text(WIRE.format(model=box).replace("x='0' y='1' z='3'", "x='0.1' y='1' z='3'"))
     assert _check(wire, "--golden", golden, "--report", report, "--max-mae", "255") == 0
     entry = json.loads((report / "report.json").read_text())["results"][0]
     now = render(load_scene(wire), 0.0, backend="soft")

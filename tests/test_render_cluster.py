@@ -23,8 +23,11 @@ from engine.render.cluster import ClusterFarm, bundle, on_worker, scene_files  #
 from engine.render.farm import SceneJob, render_times  # noqa: E402
 from engine.render.offscreen import render_animation  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-ANIMATION = ROOT / "examples" / "animation.xml"
+
+
+@pytest.fixture
+def animation(examples) -> Path:
+    return examples / "animation.xml"
 
 
 @pytest.fixture(scope="module")
@@ -35,11 +38,11 @@ def local_cluster():
     cluster.close()
 
 
-def test_cluster_frames_are_the_bytes_of_one_worker(tmp_path, local_cluster, capsys):
+def test_cluster_frames_are_the_bytes_of_one_worker(animation, tmp_path, local_cluster, capsys):
     outputs = []
     for extra in (["--workers", "1"], ["--cluster", local_cluster.scheduler_address]):
         out = tmp_path / f"{len(outputs)}.webp"
-        assert main(["render", str(ANIMATION), "-o", str(out), "--frames", "6", "--size",
+        assert main(["render", str(animation), "-o", str(out), "--frames", "6", "--size",
                      "64x48", "--backend", "soft", *extra]) == 0
         outputs.append(out.read_bytes())
     assert outputs[0] == outputs[1]
@@ -47,14 +50,14 @@ def test_cluster_frames_are_the_bytes_of_one_worker(tmp_path, local_cluster, cap
     assert sorted(p.name for p in tmp_path.iterdir()) == ["0.webp", "1.webp"]
 
 
-def _scene_elsewhere(tmp_path: Path) -> tuple[Path, Path, Path]:
+def _scene_elsewhere(tmp_path: Path, examples: Path) -> tuple[Path, Path, Path]:
     """A scene that finds its files in all the ways a scene can: an include beside it, a model
     in an --assets folder, a texture by absolute path.  Returns (scene, assets, texture)."""
     project = tmp_path / "project"
     (project / "parts").mkdir(parents=True)
     assets = tmp_path / "shared_models"
     assets.mkdir()
-    shutil.copy(ROOT / "examples" / "models" / "box_1_1.3d", assets / "crate.3d")
+    shutil.copy(examples / "models" / "box_1_1.3d", assets / "crate.3d")
     texture = tmp_path / "pictures" / "wood.png"
     texture.parent.mkdir()
     rng = np.random.default_rng(3)
@@ -72,8 +75,9 @@ def _scene_elsewhere(tmp_path: Path) -> tuple[Path, Path, Path]:
     return scene, assets, texture
 
 
-def test_a_bundle_holds_what_loading_reads_and_renders_without_the_originals(tmp_path):
-    scene, assets, texture = _scene_elsewhere(tmp_path)
+def test_a_bundle_holds_what_loading_reads_and_renders_without_the_originals(tmp_path,
+                                                                             examples):
+    scene, assets, texture = _scene_elsewhere(tmp_path, examples)
     files = scene_files(str(scene), (str(assets),))
     assert set(files) == {str(scene), str(scene.parent / "parts" / "crate.xml"),
                           str(assets / "crate.3d"), str(texture)}
@@ -92,8 +96,8 @@ def test_a_bundle_holds_what_loading_reads_and_renders_without_the_originals(tmp
     assert not np.array_equal(here[0], here[1])  # the crate turns: two different frames
 
 
-def test_a_worker_killed_mid_run_is_recomputed(tmp_path, local_cluster):
-    scene = load_scene(ANIMATION)
+def test_a_worker_killed_mid_run_is_recomputed(animation, tmp_path, local_cluster):
+    scene = load_scene(animation)
     render_animation(scene, tmp_path / "one.gif", 16, 8.0, size=(48, 36), backend="soft")
     killed = []
 
@@ -111,26 +115,27 @@ def test_a_worker_killed_mid_run_is_recomputed(tmp_path, local_cluster):
     assert (tmp_path / "one.gif").read_bytes() == (tmp_path / "cluster.gif").read_bytes()
 
 
-def test_an_unreachable_scheduler_is_one_line(tmp_path, capsys, monkeypatch):
+def test_an_unreachable_scheduler_is_one_line(animation, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(cluster_module, "CONNECT_TIMEOUT", 1)
-    assert main(["render", str(ANIMATION), "-o", str(tmp_path / "a.gif"), "--frames", "3",
+    assert main(["render", str(animation), "-o", str(tmp_path / "a.gif"), "--frames", "3",
                  "--backend", "soft", "--cluster", "tcp://127.0.0.1:9"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
     assert not list(tmp_path.iterdir())
 
 
-def test_without_dask_the_cluster_option_says_what_to_install(tmp_path, capsys, monkeypatch):
+def test_without_dask_the_cluster_option_says_what_to_install(animation, tmp_path, capsys,
+                                                              monkeypatch):
     monkeypatch.setitem(__import__("sys").modules, "distributed", None)  # import fails
-    assert main(["render", str(ANIMATION), "-o", str(tmp_path / "a.gif"), "--frames", "3",
+    assert main(["render", str(animation), "-o", str(tmp_path / "a.gif"), "--frames", "3",
                  "--cluster", "tcp://127.0.0.1:9"]) == 2
     assert "pip install 'cg-scene-engine[cluster]'" in capsys.readouterr().err
 
 
-def test_check_on_a_cluster_gives_the_local_verdicts(tmp_path, local_cluster):
+def test_check_on_a_cluster_gives_the_local_verdicts(examples, tmp_path, local_cluster):
     import json
 
-    scenes = [ROOT / "examples" / name for name in ("animation.xml", "primitives.xml")]
+    scenes = [examples / name for name in ("animation.xml", "primitives.xml")]
     bad = tmp_path / "bad.xml"
     bad.write_text("<world><group>")  # cannot even be read to ship it: one error line
     golden = tmp_path / "golden"

@@ -21,29 +21,33 @@ from engine.ecs.scene import load_scene
 from engine.render.farm import LocalFarm, chunks, default_workers, machine_cores
 from engine.render.offscreen import render_animation
 
-ROOT = Path(__file__).resolve().parents[1]
-ANIMATION = ROOT / "examples" / "animation.xml"
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
 
-def _render(tmp_path, name, *extra) -> bytes:
+@pytest.fixture
+def animation(examples) -> Path:
+    """A scene whose frames all differ: its models turn and move."""
+    return examples / "animation.xml"
+
+
+def _render(animation, tmp_path, name, *extra) -> bytes:
     out = tmp_path / name
-    assert main(["render", str(ANIMATION), "-o", str(out), "--frames", "6", "--size", "64x48",
+    assert main(["render", str(animation), "-o", str(out), "--frames", "6", "--size", "64x48",
                  *extra]) == 0
     return out.read_bytes()
 
 
 @pytest.mark.parametrize("backend", ["soft", "gl"])
-def test_workers_write_the_bytes_of_one_worker(tmp_path, backend):
-    one = _render(tmp_path, "one.webp", "--backend", backend, "--workers", "1")
-    two = _render(tmp_path, "two.webp", "--backend", backend, "--workers", "2")
+def test_workers_write_the_bytes_of_one_worker(animation, tmp_path, backend):
+    one = _render(animation, tmp_path, "one.webp", "--backend", backend, "--workers", "1")
+    two = _render(animation, tmp_path, "two.webp", "--backend", backend, "--workers", "2")
     assert one == two and len(one) > 1000
 
 
-def test_frame_files_from_workers_are_the_same_files(tmp_path, capsys):
+def test_frame_files_from_workers_are_the_same_files(animation, tmp_path, capsys):
     for k in ("1", "3"):
         (tmp_path / k).mkdir()
-        assert main(["render", str(ANIMATION), "-o", str(tmp_path / k / "f_%02d.png"),
+        assert main(["render", str(animation), "-o", str(tmp_path / k / "f_%02d.png"),
                      "--frames", "7", "--size", "48x36", "--backend", "soft", "--workers",
                      k]) == 0
     assert "3 workers" in capsys.readouterr().out
@@ -56,8 +60,8 @@ def test_frame_files_from_workers_are_the_same_files(tmp_path, capsys):
     assert (tmp_path / "1" / names[0]).read_bytes() != (tmp_path / "1" / names[-1]).read_bytes()
 
 
-def test_progress_counts_finished_frames(tmp_path):
-    scene = load_scene(ANIMATION)
+def test_progress_counts_finished_frames(animation, tmp_path):
+    scene = load_scene(animation)
     seen = []
     with LocalFarm(2) as farm:
         render_animation(scene, tmp_path / "a.gif", 9, 10.0, size=(32, 24), backend="soft",
@@ -78,8 +82,8 @@ def test_chunks_cover_every_frame_once_in_order():
     assert default_workers(1) == 1 and default_workers(10**6) == machine_cores()
 
 
-def test_workers_and_cluster_together_is_a_usage_error(tmp_path, capsys):
-    assert main(["render", str(ANIMATION), "-o", str(tmp_path / "a.gif"), "--frames", "3",
+def test_workers_and_cluster_together_is_a_usage_error(animation, tmp_path, capsys):
+    assert main(["render", str(animation), "-o", str(tmp_path / "a.gif"), "--frames", "3",
                  "--workers", "2", "--cluster", "tcp://127.0.0.1:1"]) == 2
     assert "--workers is for this machine" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
@@ -113,11 +117,11 @@ def _group(pgid: int) -> list[int]:
     return alive
 
 
-def _start_long_render(tmp_path) -> subprocess.Popen:
+def _start_long_render(animation, tmp_path) -> subprocess.Popen:
     """A render that takes minutes, its workers drawing: three, the parent and two spawned
     ones (tasks of four frames of about half a second each: a worker left to finish its task
     would keep the parent seconds)."""
-    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "render", str(ANIMATION),
+    proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "render", str(animation),
                              "-o", str(tmp_path / "f_%05d.png"), "--frames", "5000", "--size",
                              "2560x1920", "--backend", "soft", "--workers", "3"],
                             env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -151,8 +155,8 @@ def _gone(pgid: int, timeout: float = 2) -> bool:
 
 
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
-def test_an_interrupt_ends_every_worker_and_leaves_nothing(tmp_path, how):
-    proc = _start_long_render(tmp_path)
+def test_an_interrupt_ends_every_worker_and_leaves_nothing(animation, tmp_path, how):
+    proc = _start_long_render(animation, tmp_path)
     start = time.monotonic()
     if how == "ctrl-c":
         os.killpg(proc.pid, signal.SIGINT)  # the terminal signals the whole group
@@ -168,8 +172,8 @@ def test_an_interrupt_ends_every_worker_and_leaves_nothing(tmp_path, how):
     assert not list(tmp_path.iterdir())
 
 
-def test_a_worker_killed_mid_run_is_one_line_and_nothing_left(tmp_path):
-    proc = _start_long_render(tmp_path)
+def test_a_worker_killed_mid_run_is_one_line_and_nothing_left(animation, tmp_path):
+    proc = _start_long_render(animation, tmp_path)
     os.kill(_workers_of(proc.pid)[0], signal.SIGKILL)  # what the kernel's OOM killer does
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 2 and "a render worker died" in err and "Traceback" not in err
@@ -177,9 +181,9 @@ def test_a_worker_killed_mid_run_is_one_line_and_nothing_left(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
-def test_workers_die_with_a_killed_parent(tmp_path):
+def test_workers_die_with_a_killed_parent(animation, tmp_path):
     """SIGKILL runs nothing of the parent: the workers must notice by themselves."""
-    proc = _start_long_render(tmp_path)
+    proc = _start_long_render(animation, tmp_path)
     workers = _workers_of(proc.pid)
     proc.kill()
     proc.wait(timeout=30)
