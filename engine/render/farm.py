@@ -21,7 +21,6 @@ parent, whose atomic outputs then leave nothing behind.
 from __future__ import annotations
 
 import contextlib
-import io
 import logging
 import os
 import signal
@@ -109,18 +108,13 @@ def forget() -> None:
 
 def render_times(job: SceneJob, times: list[float]) -> list:
     """The frames of ``job`` at ``times``: arrays, or encoded bytes with ``job.encode``."""
-    from engine.render.offscreen import render, to_image
+    from engine.render.offscreen import encoded, render
 
     scene = _scene(job)
     out = []
     for t in times:
         rgb = render(scene, t, job.size, job.options, job.backend)
-        if job.encode is None:
-            out.append(rgb)
-            continue
-        buffer = io.BytesIO()
-        to_image(rgb).save(buffer, format=job.encode)
-        out.append(buffer.getvalue())
+        out.append(rgb if job.encode is None else encoded(rgb, job.encode))
     return out
 
 

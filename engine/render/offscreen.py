@@ -125,6 +125,13 @@ def to_image(rgb: np.ndarray):
     return Image.fromarray(np.ascontiguousarray(rgb), "RGB")
 
 
+def encoded(rgb: np.ndarray, fmt: str) -> bytes:
+    """An (h, w, 3) uint8 array as the bytes of an image file in Pillow's format ``fmt``."""
+    buffer = io.BytesIO()
+    to_image(rgb).save(buffer, format=fmt)
+    return buffer.getvalue()
+
+
 def image_format(path: str | os.PathLike) -> str:
     """Pillow's format name for the suffix of ``path`` (PNG without one).  Raises UsageError
     for a suffix Pillow cannot write."""
@@ -179,12 +186,7 @@ def _frames(scene, times, size, options, backend: str, progress, farm, encode: s
         return
     for i, t in enumerate(times):
         rgb = render(scene, t, size, options, backend)
-        if encode is None:
-            yield rgb
-        else:
-            buffer = io.BytesIO()
-            to_image(rgb).save(buffer, format=encode)
-            yield buffer.getvalue()
+        yield rgb if encode is None else encoded(rgb, encode)
         if progress is not None:
             progress(i + 1, len(times))
 
