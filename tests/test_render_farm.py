@@ -102,17 +102,20 @@ def test_a_broken_scene_is_one_line_with_workers(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.xml"]
 
 
+def _stat(pid) -> list[str] | None:
+    """The fields of /proc/PID/stat after the command name (state first), None when gone."""
+    try:
+        return Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
 def _group(pgid: int) -> list[int]:
     """The live processes of process group ``pgid`` (zombies are dead)."""
     alive = []
     for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            fields = Path("/proc", entry, "stat").read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
+        fields = _stat(entry) if entry.isdigit() else None
+        if fields is not None and int(fields[2]) == pgid and fields[0] != "Z":
             alive.append(int(entry))
     return alive
 
@@ -188,15 +191,11 @@ def test_workers_die_with_a_killed_parent(animation, tmp_path):
     proc.kill()
     proc.wait(timeout=30)
     deadline = time.monotonic() + 5
-    while any(Path("/proc", str(w)).exists() and _alive(w) for w in workers) \
-            and time.monotonic() < deadline:
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert not [w for w in workers if Path("/proc", str(w)).exists() and _alive(w)]
+    assert not [w for w in workers if _alive(w)]
 
 
 def _alive(pid: int) -> bool:
-    try:
-        state = Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
+    fields = _stat(pid)
+    return fields is not None and fields[0] != "Z"
