@@ -27,7 +27,7 @@ from pathlib import Path
 
 from engine import __version__
 from engine.core.console import KeptWarnings, configure_logging, printable
-from engine.core.errors import EngineError
+from engine.core.errors import EngineError, Terminated
 from engine.core.textnum import is_integer, is_number
 
 
@@ -518,12 +518,8 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the process is so that its clean-ups run as for Ctrl-C."""
-
-
 def _terminate(signum, frame):
-    raise _Terminated()
+    raise Terminated()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -546,10 +542,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:  # Ctrl-C or a kill: outputs are atomic, nothing is left
-        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        what = "terminated" if isinstance(exc, Terminated) else "interrupted"
         bar = command is cmd_render and args.frames > 1 and sys.stderr.isatty()
         print(("\n" if bar else "") + f"engine: {what}", file=sys.stderr)  # off the progress bar
-        return 143 if isinstance(exc, _Terminated) else 130
+        return 143 if isinstance(exc, Terminated) else 130
     except BrokenPipeError:  # `engine info x.xml | head`: the reader left; nothing to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -547,3 +547,26 @@ def test_f12_into_a_folder_that_cannot_be_written_is_said_not_fatal(window_class
         assert first != second and first.exists() and second.exists()  # same second, two files
     finally:
         win.close()
+
+
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
+def test_a_signal_during_the_loop_ends_it_instead_of_raising_where_it_lands(signame):
+    """A KeyboardInterrupt raised inside a ctypes call (ImGui's GL queries) came out as a
+    ctypes.ArgumentError and a traceback; the loop's handler only records the signal and asks
+    the loop to exit, and run() raises it once out."""
+    import signal
+
+    from engine.window.app import _signals_end_the_loop
+
+    class App:
+        exits = 0
+
+        def exit(self):
+            self.exits += 1
+
+    app = App()
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    with _signals_end_the_loop(app) as caught:
+        signal.raise_signal(getattr(signal, signame))  # raises nothing here
+        assert caught == [getattr(signal, signame)] and app.exits == 1
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before

@@ -198,7 +198,10 @@ def test_a_window_that_cannot_draw_says_so_and_exits_2(xserver, textured_scene, 
         "GL_INVALID_FRAMEBUFFER_OPERATION" in last, done.stderr
 
 
-def test_ctrl_c_closes_the_window_in_one_line_and_130(xserver, textured_scene, tmp_path):
+@pytest.mark.parametrize("signame, code, said", [("SIGINT", 130, "engine: interrupted"),
+                                                  ("SIGTERM", 143, "engine: terminated")])
+def test_ctrl_c_closes_the_window_in_one_line_and_130(xserver, textured_scene, tmp_path,
+                                                      signame, code, said):
     import signal
 
     command = [sys.executable, "-m", "engine.cli", "run", str(textured_scene), "--quit-after",
@@ -206,7 +209,7 @@ def test_ctrl_c_closes_the_window_in_one_line_and_130(xserver, textured_scene, t
     with engine_run(xserver, tmp_path, command) as proc:
         xserver.find_window("textures.xml")
         time.sleep(1.0)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(getattr(signal, signame))
         _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err and err.strip().splitlines()[-1] == "engine: interrupted"
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == said

@@ -69,3 +69,8 @@ class BudgetError(EngineError):
 
 class BackendError(EngineError):
     """A render backend could not start or take the scene's resources (e.g. no GL context)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the process is so that its clean-ups run as for Ctrl-C (the
+    command-line tools exit 143 on it, 130 on a plain KeyboardInterrupt)."""

@@ -9,12 +9,13 @@ because importing pyglet.window opens the display.
 from __future__ import annotations
 
 import contextlib
+import signal
 import statistics
 import sys
 import time
 from pathlib import Path
 
-from engine.core.errors import BackendError, EngineError
+from engine.core.errors import BackendError, EngineError, Terminated
 from engine.core.frame import RenderOptions
 from engine.ecs.cameras import controller_for
 from engine.render.offscreen import save_image
@@ -23,6 +24,29 @@ from engine.window.hud import TextOverlays
 from engine.window.input import InputHandler
 from engine.window.present import FramePresenter, WindowGLError, gl_error, window_context
 from engine.window.view import ViewState
+
+
+@contextlib.contextmanager
+def _signals_end_the_loop(app):
+    """Ctrl-C and SIGTERM end the event loop instead of raising where the main thread happens
+    to be: inside a ctypes call (ImGui's GL state queries, pyglet's) the KeyboardInterrupt came
+    out as a ctypes.ArgumentError and a traceback.  Yields the list the caught signal lands in;
+    the caller raises it once the loop is out.  Off the main thread (tests) nothing changes."""
+    caught: list[int] = []
+
+    def end(signum, frame):
+        caught.append(signum)
+        app.exit()
+
+    previous = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        with contextlib.suppress(ValueError):
+            previous[signum] = signal.signal(signum, end)
+    try:
+        yield caught
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def _choose_backend(window, requested: str, headless: bool) -> tuple[str, object, str]:
@@ -197,7 +221,10 @@ def run(scene, backend: str = "gl", quit_after: float | None = None,
     if quit_after is not None:
         pyglet.clock.schedule_once(quit, quit_after)
     try:
-        pyglet.app.run(interval=0 if not vsync else 1 / 60)
+        with _signals_end_the_loop(pyglet.app) as caught:
+            pyglet.app.run(interval=0 if not vsync else 1 / 60)
+        if caught:
+            raise Terminated() if caught[0] == signal.SIGTERM else KeyboardInterrupt()
     except BaseException:
         window.close()
         raise
