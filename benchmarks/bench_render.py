@@ -2,6 +2,9 @@
 
     python benchmarks/bench_render.py [--quick]
 
+0. test_4_6 at 512x512 on the compiled soft rasterizer, its numpy reference and gl (llvmpipe),
+   interleaved in one run, each frame drawn and read back: the issue-16 targets are soft
+   <= 50 ms and <= 5x gl.
 1. The teacher's test_4_6 (textured, two point lights) at 512x512: frame time, triangles/s,
    shaded pixels/s, with the default look and with the teacher's (Gouraud, unmipmapped).
 2. Frame time against triangle count: the teapot at tessellation T = 10 ... 64, lit.
@@ -50,6 +53,37 @@ def triangles_drawn(scene) -> int:
     return int(sum(scene.meshes.meshes[int(h)].triangle_count for h in arrays.model_mesh[vis]))
 
 
+def compiled_against_gl(scene_path: Path, frames: int, rounds: int = 3) -> None:
+    """Section 0: median frame times (draw + read_color) of soft compiled / soft numpy / gl,
+    their rounds interleaved (this VM's speed drifts), and the ratios to gl."""
+    from engine.backends.soft.backend import compiled_kernels
+
+    kernels = compiled_kernels()
+    runs = {"soft, compiled": ("soft", kernels), "soft, numpy": ("soft", None),
+            "gl (llvmpipe)": ("gl", None)}
+    if kernels is None:
+        print("  (numba is not installed: the [fast] extra; soft runs the numpy path only)")
+        del runs["soft, compiled"]
+    scenes = {name: load_scene(scene_path) for name in runs}
+    times = {name: [] for name in runs}
+    for name, (backend, k) in runs.items():  # upload, compile or load the kernels, warm up
+        target = render_frame(scenes[name], 0.0, (512, 512), None, backend)
+        if backend == "soft":
+            target.compiled = k
+        target.read_color()
+    for _ in range(rounds):
+        for name, (backend, _) in runs.items():
+            for i in range(frames):
+                start = time.perf_counter()
+                render_frame(scenes[name], 0.01 * i, (512, 512), None, backend).read_color()
+                times[name].append(time.perf_counter() - start)
+    gl = float(np.median(times["gl (llvmpipe)"])) if "gl (llvmpipe)" in times else None
+    for name, samples in times.items():
+        ms = 1e3 * float(np.median(samples))
+        ratio = f"{ms / (1e3 * gl):5.2f}x gl" if gl else ""
+        print(f"  {name:16s} {ms:7.1f} ms  {ratio}")
+
+
 def teapot_scene(folder: Path, t: int) -> Path:
     from generator.cli import generate
     from generator.registry import default_registry
@@ -89,8 +123,11 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         scene_path = regenerate_scene(SCENE_4_6, tmp, TEAPOT.parent)
+        print("test_4_6 at 512x512: draw + read back, median of "
+              f"{3 * frames} frames in 3 interleaved rounds")
+        compiled_against_gl(scene_path, frames)
         scene = load_scene(scene_path)
-        print("test_4_6 at 512x512 (soft)")
+        print("\ntest_4_6 at 512x512 (soft)")
         for label, options in (("Phong, trilinear", None),
                                ("Gouraud, bilinear", TEACHER_LOOK)):
             ms, backend = frame_ms(scene, (512, 512), frames, options)

@@ -233,6 +233,7 @@ def test_no_lights_and_no_textures_mean_no_lighting_or_texture_work(monkeypatch)
 
     monkeypatch.setattr(shading, "normalize", counting_normalize)
     monkeypatch.setattr(texture, "sample", counting_sample)
+    monkeypatch.setenv("CGENGINE_SOFT_KERNELS", "numpy")  # the path whose calls are counted
     b = draw([quad()], [batch(0, material(ambient=(0.2, 0.2, 0.2)))])
     assert tuple(b.read_color()[4, 4]) == (51, 51, 51)  # Ka only
     assert calls == {"normalize": 0, "sample": 0}

@@ -28,6 +28,7 @@ import threading
 import time
 from dataclasses import dataclass
 
+from engine.core.cores import machine_cores
 from engine.core.errors import BackendError, EngineError
 from engine.core.frame import RenderOptions
 
@@ -55,11 +56,8 @@ class SceneJob:
         return (self.scene, self.assets)
 
 
-def machine_cores() -> int:
-    """The cores this process may run on (a container's or taskset's limit, not the host's)."""
-    with contextlib.suppress(AttributeError):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
+#: The soft backend's threads per process (engine/backends/soft/backend.py reads it).
+SOFT_THREADS = "CGENGINE_SOFT_THREADS"
 
 
 def default_workers(frames: int) -> int:
@@ -182,6 +180,11 @@ class LocalFarm:
             raise ValueError(f"a farm has at least 2 workers, got {workers}")
         self.workers = workers
         spawned = workers - 1
+        # the cores are shared out: the soft rasterizer's threads per worker (the workers
+        # inherit it), unless the user chose
+        self._threads = os.environ.get(SOFT_THREADS)
+        if self._threads is None:
+            os.environ[SOFT_THREADS] = str(max(1, machine_cores() // workers))
         self._pool = ProcessPoolExecutor(spawned, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=preload,
                                          initargs=(preload_job, os.getpid()))
@@ -192,10 +195,14 @@ class LocalFarm:
         return self
 
     def __exit__(self, kind, value, trace):
-        if kind is None:
-            self._pool.shutdown(wait=True)
-        else:
-            self.terminate()
+        try:
+            if kind is None:
+                self._pool.shutdown(wait=True)
+            else:
+                self.terminate()
+        finally:
+            if self._threads is None:
+                os.environ.pop(SOFT_THREADS, None)
         return False
 
     def terminate(self) -> None:

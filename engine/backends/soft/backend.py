@@ -9,6 +9,7 @@ on arrays of all the triangles of a chunk of instances; no per-pixel or per-tria
 from __future__ import annotations
 
 import logging
+import os
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from engine.backends.soft.raster import (
     barycentric_coefficients, rasterize, rasterize_lines, screen_area2,
 )
 from engine.backends.soft.shading import combine, shade, vertex_colors
+from engine.core.cores import machine_cores
 from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import (BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix,
                                paths_clip_matrices)
@@ -37,13 +39,72 @@ _POS, _NRM, _UV = slice(0, 3), slice(3, 6), slice(6, 8)
 _LIT, _SPEC = _POS, _NRM  # Gouraud's names for the same slots
 
 
+def compiled_kernels():
+    """engine.backends.soft.kernels (numba: fill and shade compiled, about 4x faster) when numba
+    is installed -- the ``[fast]`` extra -- unless ``CGENGINE_SOFT_KERNELS=numpy`` asks for the
+    numpy reference; else None.  The first use on a machine compiles them (once: cached)."""
+    if os.environ.get("CGENGINE_SOFT_KERNELS", "numba") == "numpy":
+        return None
+    from engine.io.obj_scan import available
+
+    if not available():
+        return None
+    global _SAID_COMPILING
+    if not _SAID_COMPILING:
+        _SAID_COMPILING = True
+        from pathlib import Path
+
+        if not any(Path(__file__).with_name("__pycache__").glob("kernels.*.nbi")):
+            log.info("compiling the soft rasterizer's kernels (once per machine; numba caches "
+                     "them)")
+    from engine.backends.soft import kernels
+
+    return kernels
+
+
+_SAID_COMPILING = False
+_POOL = None
+
+
+def _threads(useful: int) -> int:
+    """Threads for one compiled stage: ``CGENGINE_SOFT_THREADS``, else this process's cores
+    (at most 8), never more than ``useful`` parts of the work, never fewer than 1."""
+    wanted = os.environ.get("CGENGINE_SOFT_THREADS", "")
+    count = int(wanted) if wanted.isdigit() else min(8, machine_cores())
+    return max(1, min(count, useful))
+
+
+def _in_parallel(calls) -> None:
+    """Run (kernel, args) calls at once: all but the first in a thread pool, the first here
+    (the compiled kernels release the GIL); returns when every one is done."""
+    global _POOL
+    if len(calls) == 1:
+        fn, args = calls[0]
+        fn(*args)
+        return
+    if _POOL is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL = ThreadPoolExecutor(max_workers=7, thread_name_prefix="soft-raster")
+    futures = [_POOL.submit(fn, *args) for fn, args in calls[1:]]
+    fn, args = calls[0]
+    try:
+        fn(*args)
+    finally:
+        for future in futures:
+            future.result()
+
+
 class SoftBackend(Backend):
     name = "soft"
 
     def __init__(self, width: int, height: int):
         super().__init__(width, height)
+        #: the compiled fill and shade, or None for the numpy pipeline (the reference)
+        self.compiled = compiled_kernels()
         self.meshes: list = []
         self.textures: list = []
+        self._atlas, self._level_table, self._tex_levels = _texture_tables([])
         self._warned: set[int] = set()
         # per frame, set by draw: the lights relative to the eye and the look
         self._lights = LightData()
@@ -56,6 +117,7 @@ class SoftBackend(Backend):
 
         self.meshes = list(meshes)
         self.textures = [MipChain(img) for img in textures]  # mipmaps built once per texture
+        self._atlas, self._level_table, self._tex_levels = _texture_tables(self.textures)
 
     # ------------------------------------------------------------------ frame
 
@@ -182,8 +244,25 @@ class SoftBackend(Backend):
     def _fill(self, xy, z, inv_w, attrs, inst, batch) -> None:
         from engine.backends.soft.texture import lod_from_derivatives
 
+        w, h = self.width, self.height
         grads = (_uv_gradients(xy, inv_w, attrs[:, :, _UV])
                  if batch.texture >= 0 and self._mipmapped else None)
+        if self.compiled is not None:
+            chain = self.textures[batch.texture] if grads is not None else None
+            k = self.compiled
+            args = (np.ascontiguousarray(xy), np.ascontiguousarray(z),
+                    np.ascontiguousarray(inv_w), np.ascontiguousarray(attrs),
+                    inst.astype(np.int64, copy=False),
+                    grads if grads is not None else np.zeros((0, 6)),
+                    float(chain.width if chain else 1), float(chain.height if chain else 1),
+                    self.width, self.height, self.depth, self.g_attr, self.g_lod,
+                    self.g_material, self.g_texture, self.ids, self.g_covered, self._batch_base,
+                    batch.texture, np.ascontiguousarray(batch.ids, dtype=np.uint32))
+            # threads only where there is work for them: about a screen's 1/16 of pixels each
+            covered = float(np.abs(screen_area2(xy)).sum()) / 2
+            bands = _threads(min(self.height // k.BAND_ROWS, int(covered * 16) // (w * h)))
+            _in_parallel([(k.fill, args + (band, bands)) for band in range(bands)])
+            return
         for frag in rasterize(xy, z, inv_w, self.width, self.height):
             ok = (frag.depth >= 0) & (frag.depth <= 1)  # beyond the far plane: dropped
             if ok.all():
@@ -226,6 +305,20 @@ class SoftBackend(Backend):
         relative to the camera, so the camera sits at the origin and the lights move with it.
         Gouraud pixels carry interpolated vertex colours instead: only the texture is applied."""
         covered = np.flatnonzero(self.g_covered)
+        if self.compiled is not None:
+            k = self.compiled
+            lights = self._lights
+            mode = k.NEAREST if self._nearest else k.TRILINEAR if self._mipmapped else k.BILINEAR
+            rest = (self.g_attr, self.g_material, self.g_texture, self.g_lod,
+                    np.ascontiguousarray(self._materials, dtype=np.float64), self._gouraud,
+                    np.ascontiguousarray(lights.kind, dtype=np.int64),
+                    np.ascontiguousarray(lights.position, dtype=np.float64),
+                    np.ascontiguousarray(lights.direction, dtype=np.float64),
+                    np.ascontiguousarray(lights.cos_cutoff, dtype=np.float64), mode,
+                    self._atlas, self._level_table, self._tex_levels, self.color)
+            parts = np.array_split(covered, _threads(len(covered) // 4096))
+            _in_parallel([(k.shade, (part,) + rest) for part in parts])
+            return
         for start in range(0, len(covered), SHADE_BLOCK):
             px = covered[start:start + SHADE_BLOCK]
             attr = self.g_attr[px].astype(np.float64)
@@ -279,6 +372,29 @@ class SoftBackend(Backend):
 
     def read_ids(self) -> np.ndarray:
         return self.ids.reshape(self.height, self.width).copy()
+
+
+def _texture_tables(chains):
+    """The textures as the compiled shade reads them: every chain's padded atlas in one
+    (texels, 4) uint8 array (each chain's atlas then becomes a view of its part: no second
+    copy), a (levels, 4) table of atlas offset, width, height and pitch per level, and per
+    texture its first row in that table and its level count."""
+    table, first, start = [], [], 0
+    for chain in chains:
+        first.append((len(table), chain.num_levels))
+        table += [(start + int(chain.offsets[k]), int(chain.widths[k]), int(chain.heights[k]),
+                   int(chain.pitches[k])) for k in range(chain.num_levels)]
+        start += len(chain.atlas)
+    atlas = (np.concatenate([c.atlas for c in chains]) if chains
+             else np.zeros((0, 4), np.uint8))
+    atlas.flags.writeable = False  # the borders must stay copies of the levels they wrap
+    start = 0
+    for chain in chains:
+        chain.atlas = atlas[start:start + len(chain.atlas)]
+        chain._texels = chain.atlas.view(np.uint32).reshape(-1)
+        start += len(chain.atlas)
+    return (atlas, np.array(table, np.int64).reshape(-1, 4),
+            np.array(first, np.int64).reshape(-1, 2))
 
 
 def _unorm(rgb: np.ndarray) -> np.ndarray:
