@@ -160,6 +160,15 @@ def test_engine_number_arguments_refuse_what_python_would_half_take(argv, capsys
     assert err.count("\n") == 1 and "Traceback" not in err and "invalid" not in err
 
 
+def _bytes_read(pid: int) -> int:
+    """What process ``pid`` has read so far (/proc/PID/io rchar; 0 once it is gone)."""
+    try:
+        with open(f"/proc/{pid}/io") as io:
+            return int(io.read().split()[1])
+    except (OSError, IndexError, ValueError):
+        return 0
+
+
 @pytest.fixture(scope="module")
 def big_scene(tmp_path_factory):
     """A scene that takes seconds to load and to draw: time for a Ctrl-C to land in the work
@@ -179,7 +188,11 @@ def test_ctrl_c_in_every_engine_command_is_one_line_and_130(argv, big_scene):
     proc = subprocess.Popen([sys.executable, "-m", "engine.cli", command, str(big_scene), *flags],
                             cwd=big_scene.parent, env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(2.0)  # past the imports, into the loading (or the frames)
+    # into the loading: once two of the eight model files are read (imports read ~5 MB)
+    deadline = time.monotonic() + 60
+    while proc.poll() is None and time.monotonic() < deadline and _bytes_read(proc.pid) < 2 * (
+            big_scene.parent / "ball.3d").stat().st_size:
+        time.sleep(0.02)
     if proc.poll() is not None:
         pytest.fail(f"{command} finished before the Ctrl-C: make the scene bigger")
     proc.send_signal(signal.SIGINT)
