@@ -55,6 +55,12 @@ def engine_run(xserver: XServer, folder: Path, command: list[str]):
                             stderr=subprocess.PIPE, text=True)
     try:
         yield proc
+    except Exception as exc:
+        if proc.poll() is not None:  # the window went away by itself: say how it ended
+            _, err = proc.communicate()
+            raise AssertionError(f"engine run exited {proc.returncode} before the test was "
+                                 f"done; its stderr:\n{err}") from exc
+        raise
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -24,8 +24,6 @@ only the first run on a machine pays the compile.
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 
 #: Smaller files are read by the slow path: fast enough there (about 0.1 s a MiB), and they
@@ -38,7 +36,9 @@ _F = 3
 
 def available() -> bool:
     """Whether numba (the ``[fast]`` extra) is installed."""
-    return importlib.util.find_spec("numba") is not None
+    from engine.core.compiled import available as numba_installed
+
+    return numba_installed()
 
 
 #: Bytes per chunk parsed by one thread at least (smaller files are one chunk).
@@ -88,7 +88,12 @@ def scan(data: bytes, min_bytes: int | None = None):
     if len(data) < (MIN_BYTES if min_bytes is None else min_bytes) or not available():
         return None
     _say_if_compiling()
-    from engine.io.obj_kernels import count_pass, fill_pass, tables
+    from engine.core.compiled import import_kernels
+
+    kernels = import_kernels("engine.io.obj_kernels")
+    if kernels is None:
+        return None
+    count_pass, fill_pass, tables = kernels.count_pass, kernels.fill_pass, kernels.tables
 
     if not data.endswith(b"\n"):  # the kernels' sentinel
         data += b"\n"

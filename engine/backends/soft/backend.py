@@ -45,7 +45,7 @@ def compiled_kernels():
     numpy reference; else None.  The first use on a machine compiles them (once: cached)."""
     if os.environ.get("CGENGINE_SOFT_KERNELS", "numba") == "numpy":
         return None
-    from engine.io.obj_scan import available
+    from engine.core.compiled import available, import_kernels
 
     if not available():
         return None
@@ -57,9 +57,7 @@ def compiled_kernels():
         if not any(Path(__file__).with_name("__pycache__").glob("kernels.*.nbi")):
             log.info("compiling the soft rasterizer's kernels (once per machine; numba caches "
                      "them)")
-    from engine.backends.soft import kernels
-
-    return kernels
+    return import_kernels("engine.backends.soft.kernels")
 
 
 _SAID_COMPILING = False
