@@ -179,6 +179,33 @@ def cli_rows(teapot: Path | None) -> list[dict]:
     return rows
 
 
+def startup_rows(rounds: int = 20) -> list[dict]:
+    """The start-up (issue 16, part 5: ``generator plane 1 1`` in at most 0.15 s) against its
+    floors, the interpreter alone and the interpreter importing numpy, interleaved round by
+    round (this VM's speed drifts): min and median wall seconds of each.  The command is the
+    installed ``generator`` script beside this interpreter, as a user runs it."""
+    script = Path(sys.executable).with_name("generator")
+    runs = {"python -c pass": [sys.executable, "-c", "pass"],
+            "python -c 'import numpy'": [sys.executable, "-c", "import numpy"]}
+    if script.is_file():
+        runs["generator plane 1 1 out.3d"] = [str(script), "plane", "1", "1", "out.3d"]
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    with tempfile.TemporaryDirectory(prefix="generator-bench-") as tmp:
+        for _ in range(rounds):
+            for name, command in runs.items():
+                start = time.perf_counter()
+                subprocess.run(command, cwd=tmp, stdout=subprocess.DEVNULL, check=True)
+                times[name].append(time.perf_counter() - start)
+    return [{"command": name, "min_s": min(t), "median_s": sorted(t)[len(t) // 2]}
+            for name, t in times.items()]
+
+
+def format_startup(rows: list[dict]) -> str:
+    return table("start-up (subprocess wall time, rounds interleaved)", ("command", "min s",
+                 "median s"), [(r["command"], f"{r['min_s']:.3f}", f"{r['median_s']:.3f}")
+                               for r in rows])
+
+
 def format_cli(rows: list[dict]) -> str:
     out = [(r["command"], f"{r['wall_s']:.3f}", f"{r['bytes'] / 2**20:.1f}",
             f"{r['peak_bytes'] / 2**20:.1f}",
@@ -231,6 +258,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_cli:
         report["cli"] = cli_rows(teapot if have_teapot else None)
         sections.append(format_cli(report["cli"]))
+        report["startup"] = startup_rows(5 if args.quick else 20)
+        sections.append(format_startup(report["startup"]))
     text = "\n\n".join(sections)
     if args.json == "-":
         json.dump(report, sys.stdout, indent=1)

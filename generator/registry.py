@@ -13,7 +13,6 @@ The in-repository ``plugins`` package is registered the same way and no other (d
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -96,8 +95,30 @@ class Registry:
     #: an entry-point group not loaded yet: loaded on the first name missing from ``entries``,
     #: or when the whole registry is listed (a built-in primitive never waits for plugins)
     deferred: str | None = None
+    #: names -> a function returning the Primitive, for built-ins not imported yet: each is
+    #: registered when asked for by name, all of them (in order) before plugins or a listing
+    lazy: dict[str, Callable[[], Primitive]] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.builtin_order = list(self.lazy)
+
+    def _load_lazy(self, name: str | None = None) -> None:
+        """Register the lazy built-in ``name``, or all of them (in their declared order, ahead
+        of everything registered since)."""
+        if name is not None:
+            if name in self.lazy:
+                self.register(self.lazy.pop(name)())
+            return
+        if not self.lazy:
+            return
+        order = self.builtin_order
+        for key in list(self.lazy):
+            self.register(self.lazy.pop(key)())
+        first = {key: self.entries[key] for key in order if key in self.entries}
+        self.entries = {**first, **{k: v for k, v in self.entries.items() if k not in first}}
 
     def _load_deferred(self) -> None:
+        self._load_lazy()
         if self.deferred is not None:
             group, self.deferred = self.deferred, None
             self.load_entry_points(group)
@@ -105,6 +126,9 @@ class Registry:
     def register(self, prim: Primitive) -> None:
         if not isinstance(prim, Primitive):
             raise PluginError(f"{prim!r} is not a generator.registry.Primitive")
+        if prim.name in self.lazy:  # a built-in not imported yet
+            raise PluginError(f"duplicate primitive '{prim.name}' from {prim.source} "
+                              "(already registered by built-in)")
         if prim.name in self.entries:
             other = self.entries[prim.name]
             raise PluginError(f"duplicate primitive '{prim.name}' from {prim.source} "
@@ -113,12 +137,15 @@ class Registry:
 
     def get(self, name: str) -> Primitive:
         """The primitive called ``name``.  Raises RegistryError with the closest names."""
+        self._load_lazy(name)
         if name not in self.entries:
             self._load_deferred()
         try:
             return self.entries[name]
         except KeyError:
             pass
+        import difflib
+
         close = difflib.get_close_matches(name, self.entries, n=1, cutoff=0.5)
         lowered = {n.lower(): n for n in self.entries}
         hint = lowered.get(name.lower()) or (close[0] if close else None)
@@ -133,6 +160,8 @@ class Registry:
         return iter(self.entries.values())
 
     def __contains__(self, name: str) -> bool:
+        if name in self.lazy:
+            return True
         if name not in self.entries:
             self._load_deferred()
         return name in self.entries
@@ -167,10 +196,10 @@ def default_registry() -> Registry:
     """A fresh registry with the built-in primitives and every installed plugin.  The plugins
     are looked up on the first name that is not built in (or on listing): a plugin may not
     take a built-in name anyway, so ``generator plane`` never pays for the entry-point scan."""
-    from generator.primitives import BUILTINS
+    from functools import partial
 
-    registry = Registry()
-    for prim in BUILTINS:
-        registry.register(prim)
+    from generator.primitives import MODULES, builtin
+
+    registry = Registry(lazy={name: partial(builtin, name) for name in MODULES})
     registry.deferred = ENTRY_POINT_GROUP
     return registry

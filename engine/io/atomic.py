@@ -12,20 +12,26 @@ truncated ``NAME``).  What is at the path is respected:
 - a directory, a block device or a socket is refused by name;
 - an existing file keeps its permissions;
 - a long legal name still works: the temporary's name is cut to fit the folder's name limit.
+
+Only ``os`` and ``stat``: ``generator plane 1 1`` starts in about 0.14 s, and pathlib and
+tempfile were 15 ms of it (issue 16).  The temporary is made as ``tempfile.mkstemp`` makes it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import sys
-import tempfile
-from pathlib import Path
 
 from engine.core.errors import UsageError
 
-_RANDOM_AND_SUFFIX = 8 + len(".tmp")  # what mkstemp adds after the prefix
+_RANDOM_AND_SUFFIX = 8 + len(".tmp")  # what the temporary's name adds after the prefix
+#: mkstemp's flags: created here and now (never an existing file or a planted link), closed on
+#: exec, mode 0600 until the output is complete
+_CREATE = (os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+           | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0))
 
 
 def _describe(mode: int) -> str | None:
@@ -39,7 +45,7 @@ def _describe(mode: int) -> str | None:
     return None
 
 
-def temporary_prefix(folder: Path, name: str) -> str:
+def temporary_prefix(folder, name: str) -> str:
     """``.NAME.``, NAME cut (in bytes) so that the temporary's whole name fits the folder."""
     try:
         limit = os.pathconf(folder, "PC_NAME_MAX")
@@ -50,13 +56,25 @@ def temporary_prefix(folder: Path, name: str) -> str:
     return "." + cut + "."
 
 
-def _resolve(target: Path) -> Path:
+def _resolve(target: str) -> str:
     """Where the bytes go: a symlink's final target (also a dangling link's)."""
-    return Path(os.path.realpath(target)) if target.is_symlink() else target
+    return os.path.realpath(target) if os.path.islink(target) else target
+
+
+def _temporary(folder: str, prefix: str) -> tuple[int, str]:
+    """A new file ``PREFIX`` + 8 random hex digits + ``.tmp`` in ``folder``, open for writing
+    (mkstemp's contract)."""
+    for _ in range(100):
+        name = os.path.join(folder, prefix + os.urandom(4).hex() + ".tmp")
+        try:
+            return os.open(name, _CREATE, 0o600), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no unused temporary name", folder)
 
 
 @contextlib.contextmanager
-def _write_through(target: Path, shown: Path, mode: str):
+def _write_through(target: str, shown: str, mode: str):
     try:
         handle = open(target, mode)  # noqa: SIM115 - closed below
     except OSError as exc:
@@ -78,9 +96,10 @@ def atomic_output(path: str | os.PathLike, mode: str = "wb"):
         UsageError: the folder does not exist or is not writable, or ``path`` is a directory,
             a block device or a socket.  Checked when the context is entered, before any work.
     """
-    shown = Path(path)
+    shown = os.fspath(path)
     try:
-        target = _resolve(shown)
+        # a trailing slash names the same file for pathlib (and the message shows it as typed)
+        target = _resolve(shown.rstrip("/") or shown)
         try:
             existing = os.stat(target)
         except FileNotFoundError:
@@ -95,10 +114,9 @@ def atomic_output(path: str | os.PathLike, mode: str = "wb"):
             with _write_through(target, shown, mode) as handle:
                 yield handle
             return
-    folder = target.parent if str(target.parent) else Path(".")
+    folder = os.path.dirname(target) or "."
     try:
-        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(folder, target.name),
-                                   suffix=".tmp", dir=folder)
+        fd, tmp = _temporary(folder, temporary_prefix(folder, os.path.basename(target)))
     except FileNotFoundError:
         raise UsageError(f"cannot write {shown}: folder {folder} does not exist") from None
     except OSError as exc:
@@ -110,7 +128,7 @@ def atomic_output(path: str | os.PathLike, mode: str = "wb"):
             os.fsync(handle.fileno())
         if existing is not None:  # an overwritten file keeps its permissions
             os.chmod(tmp, stat.S_IMODE(existing.st_mode))
-        else:  # mkstemp creates 0600; give the file what a plain open() would have
+        else:  # created 0600; give the file what a plain open() would have
             umask = os.umask(0)
             os.umask(umask)
             os.chmod(tmp, 0o666 & ~umask)
