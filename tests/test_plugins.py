@@ -116,3 +116,41 @@ def test_registry_refuses_duplicates_and_non_primitives():
         registry.register(lambda: None)
     with pytest.raises(RegistryError, match="unknown primitive 'thin'; did you mean 'thing'"):
         registry.get("thin")
+
+
+def test_a_built_in_is_imported_when_asked_for_and_listings_keep_their_order():
+    """``generator plane`` imports the plane's module alone, and writes without tempfile
+    (issue 16: start-up; pathlib is not checked: an editable install's finder imports it); a listing
+    after that still shows the assignment's order, and a plugin cannot take a built-in's name
+    before its module was imported."""
+    code = textwrap.dedent("""
+        import sys
+        from generator import default_registry
+        registry = default_registry()
+        registry.get("sphere")
+        loaded = sorted(m.split(".")[-1] for m in sys.modules
+                        if m.startswith("generator.primitives."))
+        print(",".join(loaded))
+        print("tempfile" in sys.modules, "difflib" in sys.modules)
+        from generator.cli import main
+        main(["plane", "1", "1", "p.3d"])
+        print("tempfile" in sys.modules, "difflib" in sys.modules)
+        print(",".join(p.name for p in registry))
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=os.environ.get("TMPDIR", "/tmp"))
+    assert done.returncode == 0, done.stderr
+    loaded, before, after, listed = done.stdout.splitlines()[:2] + done.stdout.splitlines()[3:]
+    assert loaded == "sphere" and before == "False False" and after == "False False"
+    assert listed.split(",")[:10] == ["plane", "box", "sphere", "cone", "cylinder", "torus",
+                                     "patch", "mobiusStrip", "kleinBottle", "gear"]
+
+    @primitive("box", "x", Float("size", "s"), estimate=lambda size: (0, 0))
+    def fake_box(size):
+        raise AssertionError
+
+    with pytest.raises(PluginError, match="duplicate primitive 'box'"):
+        default_registry().register(fake_box)
+    from generator.primitives import sphere
+
+    assert sphere.name == "sphere"  # the Primitive, not its module
