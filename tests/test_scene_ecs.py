@@ -393,6 +393,8 @@ def test_a_still_scene_keeps_its_frame_while_nothing_changes(ball):
     still.update(1.0)
     moved = build_frame(still, 64, 48)
     assert moved is not again and not np.array_equal(moved.view, again.view)
+    # the same models still in view: a new frame on the same batches (nothing to rebuild)
+    assert moved.batches is again.batches
     still.camera.look_at = np.array([0.0, 0.0, 60.0])    # looking away: culled, a new answer
     still.update(1.0)
     away = build_frame(still, 64, 48)
@@ -403,6 +405,7 @@ def test_a_still_scene_keeps_its_frame_while_nothing_changes(ball):
     still.update(1.0)
     tinted = build_frame(still, 64, 48)
     assert tinted is not moved and np.allclose(tinted.batches[0].materials[:, 0:3], 0.25)
+    assert tinted.batches is not moved.batches
 
     spinning = scene_of(ball, GroupDesc(steps=(TimedRotate(4.0, (0.0, 1.0, 0.0)),),
                                         models=[model(ball, "c")]))
@@ -410,4 +413,4 @@ def test_a_still_scene_keeps_its_frame_while_nothing_changes(ball):
     a = build_frame(spinning, 64, 48)
     spinning.update(0.0)
     b = build_frame(spinning, 64, 48)
-    assert a is not b
+    assert a is not b and a.batches is not b.batches

@@ -8,6 +8,7 @@ esper queries per frame (lights and curve geometry are collected once per scene 
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -167,9 +168,10 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
     cam = scene.camera
     spheres = arrays.spheres[len(arrays.entity) + models]
     scale = spheres[:, 3] / np.maximum(scene.meshes.radii[mesh], 1e-300)  # world per mesh unit
-    distance = np.maximum(np.linalg.norm(spheres[:, :3] - cam.position, axis=1) - spheres[:, 3],
+    offset = spheres[:, :3] - cam.position
+    distance = np.maximum(np.sqrt(np.einsum("ij,ij->i", offset, offset)) - spheres[:, 3],
                           cam.near)
-    pixels_per_unit = height / (2 * np.tan(np.radians(cam.fov_deg) / 2) * distance)
+    pixels_per_unit = height / (2 * math.tan(math.radians(cam.fov_deg) / 2) * distance)
     handles, errors = _lod_table(scene.meshes)
     if not len(handles):
         return mesh
@@ -249,6 +251,25 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     return frame
 
 
+def _batches(scene, visible, mesh, tex, materials) -> list[Batch]:
+    """One Batch per (mesh, texture) among the visible models (mesh: each one's level)."""
+    arrays = scene.arrays
+    order = np.lexsort((tex, mesh))
+    visible, mesh, tex = visible[order], mesh[order], tex[order]
+    cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1
+    batches = []
+    ends = [0, *cuts.tolist(), len(visible)] if len(visible) else [0]
+    for start, stop in zip(ends[:-1], ends[1:]):
+        models = visible[start:stop]
+        handle = int(mesh[start])
+        batches.append(Batch(handle, int(tex[start]),
+                             arrays.world[arrays.model_group[models]],
+                             materials[models],
+                             arrays.model_entity[models].astype(np.uint32),
+                             scene.meshes.two_sided[handle]))
+    return batches
+
+
 def _options_key(options: RenderOptions) -> tuple:
     return (options.polygon, options.cull_back, options.axes, options.curves, options.bounds,
             options.normals, options.lod, options.shading, options.texture_filter,
@@ -274,19 +295,16 @@ def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: 
     mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
     if options.lod:
         mesh = choose_lods(scene, visible, mesh, height)
-    order = np.lexsort((tex, mesh))
-    visible, mesh, tex = visible[order], mesh[order], tex[order]
-    cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1
-    batches = []
-    ends = [0, *cuts.tolist(), len(visible)] if len(visible) else [0]
-    for start, stop in zip(ends[:-1], ends[1:]):
-        models = visible[start:stop]
-        handle = int(mesh[start])
-        batches.append(Batch(handle, int(tex[start]),
-                             arrays.world[arrays.model_group[models]],
-                             materials[models],
-                             arrays.model_entity[models].astype(np.uint32),
-                             scene.meshes.two_sided[handle]))
+    # a camera that moves over a still scene keeps its batches while the same models, at the
+    # same levels of detail, stay in view (their matrices and materials cannot have changed)
+    batch_key = None if arrays.dynamic.any() else (
+        visible.tobytes(), mesh.tobytes(), id(arrays), id(materials), id(scene.texture_of))
+    kept = cache.get("batches")
+    if batch_key is not None and kept is not None and kept[0] == batch_key:
+        batches = kept[1]
+    else:
+        batches = _batches(scene, visible, mesh, tex, materials)
+        cache["batches"] = (batch_key, batches)
 
     view, projection = scene.view_matrix(), scene.projection_matrix(width / height)
     eye = np.asarray(scene.camera.position, np.float64)
