@@ -165,3 +165,39 @@ def test_gl_draws_a_scene_with_empty_models_as_soft_does(tmp_path):
         scene.close()
     assert images["gl"].max() > 100  # the box is there
     assert metrics.mae(images["gl"], images["soft"]) <= 0.5
+
+
+@pytest.mark.parametrize("size", [(5, 3), (64, 32), (625, 11)])
+def test_gl_textures_hold_the_soft_backends_mip_levels(size):
+    """The gl backend uploads engine.core.mipmaps' levels (the soft backend samples the same)
+    instead of the driver's glGenerateMipmap, whose filter is the implementation's on odd
+    sizes and whose first calls cost llvmpipe a shader compile each."""
+    import ctypes
+
+    from engine.backends.gl import GLBackend
+    from engine.backends.gl.system import GL_RGBA, GL_TEXTURE_2D, GL_UNSIGNED_BYTE, library
+    from engine.core.mipmaps import mip_levels
+
+    GL_PACK_ALIGNMENT = 0x0D05
+
+    rng = np.random.default_rng(size[0])
+    image = rng.integers(0, 256, (size[1], size[0], 4), dtype=np.uint8)
+    backend = GLBackend(8, 8)
+    try:
+        backend.upload([], [image])
+        tex = backend.textures[0]
+        levels = mip_levels(image)
+        assert len(levels) > 2
+        gl = library()
+        with backend.ctx:  # moderngl reads only the levels it made itself
+            gl.glBindTexture(GL_TEXTURE_2D, tex.glo)
+            gl.glPixelStorei(GL_PACK_ALIGNMENT, 1)
+            for k, expected in enumerate(levels):
+                h, w = expected.shape[:2]
+                got = np.zeros((h, w, 4), np.uint8)
+                gl.glGetTexImage(GL_TEXTURE_2D, k, GL_RGBA, GL_UNSIGNED_BYTE,
+                                 got.ctypes.data_as(ctypes.c_void_p))
+                assert np.array_equal(got[..., :3], expected), k
+            gl.glBindTexture(GL_TEXTURE_2D, 0)
+    finally:
+        backend.close()

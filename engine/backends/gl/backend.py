@@ -18,11 +18,24 @@ from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
 from engine.backends.gl.instances import InstanceBuffers
 from engine.backends.gl.overlay import LineSets
+from engine.backends.gl.system import upload_levels
 from engine.core.depth import depth_projection
 from engine.core.errors import BackendError
 from engine.core.frame import BOUNDS_COLOR, FrameData, great_circles, lines_clip_matrix
+from engine.core.mipmaps import mip_levels
 
 _CONTEXT_ERROR = None
+
+
+def _levels_of(textures) -> list:
+    """Every texture's mip levels (engine.core.mipmaps), two textures at a time: numpy's
+    array passes release the GIL, and the solar system's twelve textures take 0.2 s alone."""
+    if len(textures) < 2:
+        return [mip_levels(image) for image in textures]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(2, thread_name_prefix="mipmaps") as pool:
+        return list(pool.map(mip_levels, textures))
 
 
 def _float32(values) -> np.ndarray:
@@ -98,12 +111,15 @@ class GLBackend(Backend):
                                 ctx.buffer(mesh.indices.astype(np.uint32).tobytes()),
                                 mesh.triangle_count))
         self.textures = []
-        for image in textures:  # RGBA, bottom row first: GL's own row order
-            # uploaded as RGBA8 (llvmpipe builds its mipmaps faster than RGB8's); the shaders
-            # read .rgb only, like the soft backend's GL_RGB
+        for image, levels in zip(textures, _levels_of(textures)):
+            # RGBA, bottom row first (GL's own row order), uploaded as RGBA8; the shaders read
+            # .rgb only, like the soft backend's GL_RGB
             tex = ctx.texture((image.shape[1], image.shape[0]), image.shape[2],
                               np.ascontiguousarray(image, dtype=np.uint8))
-            tex.build_mipmaps()
+            try:  # the soft backend's levels (engine.core.mipmaps), not the driver's
+                upload_levels(tex, levels)
+            except RuntimeError:  # no system GL library to call through: the driver's
+                tex.build_mipmaps()
             tex.repeat_x = tex.repeat_y = True
             self.textures.append(tex)
         self._filters = [None] * len(self.textures)

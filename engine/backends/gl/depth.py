@@ -1,8 +1,7 @@
 """Reversed Z in OpenGL (engine.core.depth): a float32 depth buffer and the [0, 1] depth range.
 
 moderngl creates 24-bit depth textures and does not expose glClipControl, so the two GL calls
-that make reversed Z work are made here through the system's OpenGL library (libglvnd's
-libOpenGL dispatches to whichever context is current: the EGL one or a window's):
+that make reversed Z work are made here through the system's OpenGL library (``system.py``):
 
 - glTexImage2D(..., GL_DEPTH_COMPONENT32F, ...) re-specifies a depth texture as float32;
 - glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE) makes window depth = z / w (no (z + 1) / 2,
@@ -15,12 +14,11 @@ Both are core OpenGL 4.5 (Mesa llvmpipe has them).  Where they cannot be had (ma
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import logging
 
 import numpy as np
 
+from engine.backends.gl.system import library
 from engine.core.depth import REVERSED_Z
 
 log = logging.getLogger("engine.backends")
@@ -33,30 +31,9 @@ GL_LOWER_LEFT = 0x8CA1
 GL_NEGATIVE_ONE_TO_ONE = 0x935E
 GL_ZERO_TO_ONE = 0x935F
 
-_LIBRARIES = ("libOpenGL.so.0", "libGL.so.1")
-_gl = None
-
-
-def _library():
-    global _gl
-    if _gl is None:
-        errors = []
-        for name in _LIBRARIES:
-            try:
-                lib = ctypes.CDLL(name)
-                lib.glClipControl, lib.glTexImage2D, lib.glBindTexture  # noqa: B018
-                _gl = lib
-                break
-            except (OSError, AttributeError) as exc:
-                errors.append(f"{name}: {exc}")
-        else:
-            raise RuntimeError("no OpenGL library with glClipControl (" + "; ".join(errors) + ")")
-    return _gl
-
-
 def make_float(depth_texture, width: int, height: int) -> None:
     """Re-specify a moderngl depth texture as DEPTH_COMPONENT32F (its context current)."""
-    gl = _library()
+    gl = library()
     gl.glBindTexture(GL_TEXTURE_2D, depth_texture.glo)
     gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, width, height, 0,
                     GL_DEPTH_COMPONENT, GL_FLOAT, None)
@@ -65,7 +42,7 @@ def make_float(depth_texture, width: int, height: int) -> None:
 
 def zero_to_one(enabled: bool) -> None:
     """Window depth = z / w (enabled) or GL's default (z / w + 1) / 2, for the current context."""
-    _library().glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE if enabled else GL_NEGATIVE_ONE_TO_ONE)
+    library().glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE if enabled else GL_NEGATIVE_ONE_TO_ONE)
 
 
 class Reversed:
@@ -113,7 +90,7 @@ def convention(ctx):
     try:
         if ctx.version_code < 450 and "GL_ARB_clip_control" not in ctx.extensions:
             raise RuntimeError(f"OpenGL {ctx.version_code} without ARB_clip_control")
-        _library()
+        library()
         return Reversed()
     except RuntimeError as exc:
         log.warning("gl backend: standard depth buffer, less precise far away (%s)", exc)

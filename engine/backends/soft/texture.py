@@ -15,21 +15,9 @@ Orientation
     in GL.  Alpha is dropped (GL_RGB internal format): every sample is RGB in [0, 1].
 
 Mipmaps (``MipChain``)
-    Level 0 is the image as float32 RGB / 255.  Level k+1 has size
-    ``max(1, floor(w_k / 2)) x max(1, floor(h_k / 2))`` (GL 4.5 §8.14.3: level k is
-    max(1, floor(w / 2^k)) wide), down to 1x1, as glGenerateMipmap (§8.14.4) makes them.
-    Each level-(k+1) texel is the **area average** of the level-k texels its footprint covers,
-    computed separably (along t, then along s): destination texel i of a size-n -> size-m axis
-    covers the source interval [i * n / m, (i + 1) * n / m), and every source texel is weighted
-    by its overlap with that interval (the weights, exact rationals with denominator n, sum to
-    1).  For an even size this is exactly the 2x2 box filter (weights 1/2, 1/2); for an odd size
-    2k + 1 -> k it is a filter of at most 3 taps, e.g. 5 -> 2 uses (1, 1, 0.5)/2.5 and
-    (0.5, 1, 1)/2.5, and 3 -> 1 averages all three; an axis already of size 1 is copied.
-    glGenerateMipmap leaves the filter to the implementation (the spec only recommends a box
-    filter), so drivers may differ on odd sizes (some simply drop the last row or column of an
-    odd size); on even sizes, and so on every level of a power-of-two texture, they agree.
-    Levels stay float32 and are not re-quantised to 8 bits between levels, so they can differ
-    from a driver's by about half a step of 1/255 per level.
+    The levels of engine/core/mipmaps.py (the gl backend uploads the same ones): GL's sizes
+    down to 1x1, each the area average of the level above as stored in 8 bits; for even sizes,
+    and so on every level of a power-of-two texture, glGenerateMipmap's box filter.
 
 Sampling (``sample``)
     GL_REPEAT on both axes (the coordinate's fractional part, and texel indices taken modulo the
@@ -62,45 +50,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from engine.core.mipmaps import mip_levels, mip_sizes
+
 __all__ = ["MipChain", "lod_from_derivatives", "mip_sizes", "sample", "sample_level",
            "sample_nearest"]
 
 _CHUNK = 1 << 14  # samples per pass: every temporary (<= 256 KiB) stays in the CPU cache
-
-
-def mip_sizes(width: int, height: int) -> list[tuple[int, int]]:
-    """The (width, height) of every level, level 0 first, down to 1x1 (GL's floor(size/2) rule)."""
-    if width < 1 or height < 1:
-        raise ValueError(f"texture size must be positive, got {width}x{height}")
-    sizes = [(int(width), int(height))]
-    while sizes[-1] != (1, 1):
-        w, h = sizes[-1]
-        sizes.append((max(1, w // 2), max(1, h // 2)))
-    return sizes
-
-
-def _reduce_axis0(img: np.ndarray) -> np.ndarray:
-    """Area-average axis 0 of ``img`` from n to max(1, n // 2) (see the module docstring)."""
-    n = img.shape[0]
-    m = max(1, n // 2)
-    if m == n:
-        return img.copy()
-    if n == 2 * m:  # even: the plain 2x2 box filter along this axis
-        return (img[0::2] + img[1::2]) * np.float32(0.5)
-    # Work in units of 1/m of a source texel: dst texel i covers [i*n, (i+1)*n),
-    # source texel j covers [j*m, (j+1)*m); the overlap over n is the weight.
-    i = np.arange(m, dtype=np.int64)
-    lo, hi = i * n, (i + 1) * n
-    j0 = lo // m
-    taps = int(((hi - 1) // m - j0).max()) + 1
-    out = np.zeros((m,) + img.shape[1:], dtype=np.float64)
-    for k in range(taps):
-        j = j0 + k
-        overlap = np.minimum(hi, (j + 1) * m) - np.maximum(lo, j * m)
-        w = np.clip(overlap, 0, None) / n
-        j = np.minimum(j, n - 1)  # out-of-range taps carry zero weight
-        out += w.reshape((m,) + (1,) * (img.ndim - 1)) * img[j]
-    return out.astype(np.float32)
 
 
 class MipChain:
@@ -134,23 +89,11 @@ class MipChain:
         self._heights_f = self.heights.astype(np.float32)
         self.atlas = np.zeros((sum(counts), 4), dtype=np.uint8)
 
-        if image.dtype == np.uint8:
-            level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
-        elif image.dtype.kind == "f":  # already-normalised float images are taken as they are
-            level = np.asarray(image[..., :3], dtype=np.float32)
-        else:
-            raise TypeError(f"expected a uint8 (or float in [0, 1]) image, got {image.dtype}")
         self._counts = counts
-        for k, (lw, lh) in enumerate(self.sizes):
-            if k:
-                level = _reduce_axis0(level)                                          # rows (t)
-                level = _reduce_axis0(level.transpose(1, 0, 2)).transpose(1, 0, 2)   # cols (s)
-            assert level.shape[:2] == (lh, lw)
+        for k, (quantised, (lw, lh)) in enumerate(zip(mip_levels(image), self.sizes)):
             block = self.atlas[self.offsets[k]:self.offsets[k] + counts[k]]
             block = block.reshape(lh + 2, lw + 2, 4)
-            quantised = np.rint(np.clip(level, 0.0, 1.0) * 255.0).astype(np.uint8)
             block[..., :3] = np.pad(quantised, ((1, 1), (1, 1), (0, 0)), mode="wrap")
-            level = quantised.astype(np.float32) * np.float32(1.0 / 255.0)  # filter what is stored
         # Read-only: the borders must stay copies of the levels they wrap.
         self.atlas.flags.writeable = False
         self._texels = self.atlas.view(np.uint32).reshape(-1)  # one element per texel
