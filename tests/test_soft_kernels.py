@@ -19,7 +19,7 @@ from engine.core.frame import RenderOptions  # noqa: E402
 from engine.ecs import load_scene  # noqa: E402
 from engine.render.offscreen import render_frame  # noqa: E402
 from tests.test_soft_backend import batch, frame, material  # noqa: E402
-from engine.core.frame import Batch, LightData  # noqa: E402
+from engine.core.frame import Batch, LightData, Lines  # noqa: E402
 from engine.core.mesh import MeshData  # noqa: E402
 
 SHARED_SCENES = Path(__file__).resolve().parents[2] / "shared" / "seed-tests" / "scenes"
@@ -91,9 +91,12 @@ def random_mesh(rng, n):
     return MeshData(positions, faces, normals=normals, texcoords=texcoords)
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
-@given(st.integers(1, 60), st.integers(0, 2**32 - 1), st.booleans(), st.booleans())
-def test_random_meshes_give_the_reference_buffers_exactly(n, seed, textured, two_sided):
+@settings(max_examples=50, deadline=None, derandomize=True)
+@given(st.integers(1, 60), st.integers(0, 2**32 - 1), st.booleans(), st.booleans(),
+       st.booleans())
+def test_random_meshes_give_the_reference_buffers_exactly(n, seed, textured, two_sided, filled):
+    """Filled, or in wireframe with overlay segments from far behind the camera to far in
+    front, huge and tiny, horizontal and vertical ones: every buffer as the numpy path's."""
     rng = np.random.default_rng(seed)
     mesh = random_mesh(rng, n)
     image = rng.integers(0, 256, (8, 16, 4), dtype=np.uint8)
@@ -104,12 +107,17 @@ def test_random_meshes_give_the_reference_buffers_exactly(n, seed, textured, two
     two = Batch(0, 0 if textured else -1, np.stack([np.eye(4), np.eye(4)]),
                 np.stack([mat, material(emissive=(0.3, 0, 0))]), np.array([7, 9], np.uint32),
                 two_sided=two_sided)
+    ends = rng.uniform(-3, 3, (2 * n, 3)) * rng.choice([1.0, 1e-3, 1e6], (2 * n, 1))
+    ends[0::4, 0] = ends[1::4, 0]          # vertical and horizontal ones
+    ends[2::4, 1] = ends[3::4, 1]
+    overlay = Lines(ends, rng.uniform(0, 1.2, (n, 3)))
     buffers = []
     for kernels in (None, compiled_kernels()):
         b = SoftBackend(37, 29)
         b.compiled = kernels
         b.upload([mesh], [image])
-        b.draw(frame([two], w=37, h=29, lights=lights, cull=not two_sided))
+        b.draw(frame([two], w=37, h=29, lights=lights, cull=not two_sided, filled=filled,
+                     lines=overlay))
         buffers.append((b.read_color(), b.read_depth(), b.read_ids(), b.g_lod.copy()))
     for reference, compiled in zip(*buffers):
         assert np.array_equal(reference, compiled)

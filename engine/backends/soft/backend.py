@@ -348,6 +348,14 @@ class SoftBackend(Backend):
         return tex
 
     def _lines(self, p0: np.ndarray, p1: np.ndarray, colors: np.ndarray, ids) -> None:
+        if self.compiled is not None:  # clipped, projected and stepped in one compiled pass
+            with_ids = ids is not None
+            self.compiled.lines(
+                np.ascontiguousarray(p0, np.float64), np.ascontiguousarray(p1, np.float64),
+                np.ascontiguousarray(_unorm(colors)),
+                np.ascontiguousarray(ids, np.uint32) if with_ids else np.zeros(0, np.uint32),
+                with_ids, self.width, self.height, self.depth, self.color, self.ids)
+            return
         keep, q0, q1 = clip_segments(p0, p1)
         if not len(keep):
             return

@@ -295,3 +295,76 @@ def _nearest(atlas, level_table, first, u, v, out):
     base = row * pitch + col + off
     for c in range(3):
         out[c] = np.float32(atlas[base, c]) * np.float32(1 / 255)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def lines(p0, p1, rgb, seg_ids, with_ids, width, height, depth, color, ids):
+    """Draw clip-space segments p0 -> p1 (K, 4) with colours rgb (K, 3) uint8 (and entity ids)
+    and the depth test: each clipped to the view volume (clip.clip_segments), taken to the
+    screen (backend._viewport) and stepped as raster.rasterize_lines does, one segment after
+    another (of equal depths the later wins, as SoftBackend._depth_test)."""
+    for s in range(p0.shape[0]):
+        t0, t1 = 0.0, 1.0
+        for axis in range(3):  # Liang-Barsky; inside: w +- x, w +- y, z and w - z >= 0
+            for sign in (1.0, -1.0):
+                with_w = axis < 2 or sign < 0
+                f0 = (p0[s, 3] if with_w else 0.0) + sign * p0[s, axis]
+                df = ((p1[s, 3] - p0[s, 3]) if with_w else 0.0) + sign * (p1[s, axis]
+                                                                          - p0[s, axis])
+                if df > 0:
+                    t0 = max(t0, -f0 / df)
+                elif df < 0:
+                    t1 = min(t1, -f0 / df)
+                elif f0 < 0:
+                    t1 = -1.0  # parallel and outside
+        if not t0 <= t1:
+            continue
+        ax, ay, za = _to_screen(p0, p1, s, t0, width, height)
+        bx, by, zb = _to_screen(p0, p1, s, t1, width, height)
+        _segment(ax, ay, za, bx, by, zb, rgb[s], seg_ids[s] if with_ids else 0, with_ids,
+                 width, height, depth, color, ids)
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _to_screen(p0, p1, s, t, width, height):
+    """The point p0 + t (p1 - p0) of segment s on the screen: x, y (y down) and z / w."""
+    q = np.empty(4)
+    for c in range(4):
+        q[c] = p0[s, c] + t * (p1[s, c] - p0[s, c])
+    inv_w = 1.0 / max(q[3], 1e-300)
+    return ((q[0] * inv_w + 1) * 0.5 * width, (1 - q[1] * inv_w) * 0.5 * height, q[2] * inv_w)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _segment(ax, ay, za, bx, by, zb, rgb, entity, with_id, width, height, depth, color, ids):
+    """One screen segment's pixels (raster.rasterize_lines), depth tested and written."""
+    dx, dy = bx - ax, by - ay
+    x_major = abs(dx) >= abs(dy)
+    if x_major:
+        am, bm, an, span, dn, limit = ax, bx, ay, dx, dy, width
+    else:
+        am, bm, an, span, dn, limit = ay, by, ax, dy, dx, height
+    first = np.ceil(min(am, bm) - 0.5)          # centres k + 0.5 in [start, end)
+    last = np.ceil(max(am, bm) - 0.5) - 1
+    first, last = max(first, 0.0), min(last, float(limit - 1))  # the rest is off screen
+    if not last >= first:
+        return
+    divisor = span if span != 0 else 1.0
+    for k in range(int(first), int(last) + 1):
+        t = min(max((k + 0.5 - am) / divisor, 0.0), 1.0)
+        minor = an + t * dn
+        if x_major:
+            px, py = k, int(np.floor(minor))
+        else:
+            px, py = int(np.ceil(minor)) - 1, k
+        d = za + (zb - za) * t
+        if not (0 <= px < width and 0 <= py < height and d >= 0.0 and d <= 1.0):
+            continue
+        d32 = np.float32(d)
+        p = py * width + px
+        if not d32 >= depth[p]:
+            continue
+        depth[p] = d32
+        color[p, 0], color[p, 1], color[p, 2] = rgb[0], rgb[1], rgb[2]
+        if with_id:
+            ids[p] = entity
