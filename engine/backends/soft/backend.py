@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import logging
 import os
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -40,24 +42,38 @@ _LIT, _SPEC = _POS, _NRM  # Gouraud's names for the same slots
 
 
 def compiled_kernels():
-    """engine.backends.soft.kernels (numba: fill and shade compiled, about 4x faster) when numba
-    is installed -- the ``[fast]`` extra -- unless ``CGENGINE_SOFT_KERNELS=numpy`` asks for the
-    numpy reference; else None.  The first use on a machine compiles them (once: cached)."""
+    """engine.backends.soft.kernels (numba: fill, shade and lines compiled, about 5x faster)
+    when numba is installed -- the ``[fast]`` extra -- unless ``CGENGINE_SOFT_KERNELS=numpy``
+    asks for the numpy reference; else None.  The first use on a machine compiles them (once:
+    cached)."""
     if os.environ.get("CGENGINE_SOFT_KERNELS", "numba") == "numpy":
         return None
     from engine.core.compiled import available, import_kernels
 
     if not available():
         return None
+    kernels = import_kernels("engine.backends.soft.kernels")
     global _SAID_COMPILING
-    if not _SAID_COMPILING:
+    if kernels is not None and not _SAID_COMPILING:
         _SAID_COMPILING = True
-        from pathlib import Path
+        _say_if_compiling(kernels)
+    return kernels
 
-        if not any(Path(__file__).with_name("__pycache__").glob("kernels.*.nbi")):
-            log.info("compiling the soft rasterizer's kernels (once per machine; numba caches "
-                     "them)")
-    return import_kernels("engine.backends.soft.kernels")
+
+def _say_if_compiling(kernels) -> None:
+    """The first frame on a machine compiles the kernels (about 8 s, once): said where a person
+    waits for it (a terminal), logged elsewhere.  Known from numba's cache folder holding no
+    index for them yet."""
+    try:
+        folder = Path(kernels.fill._cache._cache_path)  # numba's own (private) record of it
+        cached = any(folder.glob("kernels.fill-*.nbi"))
+    except (AttributeError, OSError):
+        return
+    if not cached:
+        note = "compiling the soft rasterizer's kernels (once; numba caches them)"
+        log.info(note)
+        if sys.stderr is not None and sys.stderr.isatty():
+            print(f"engine: {note}...", file=sys.stderr, flush=True)
 
 
 _SAID_COMPILING = False
