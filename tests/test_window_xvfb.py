@@ -67,6 +67,27 @@ def engine_run(xserver: XServer, folder: Path, command: list[str]):
             proc.communicate()
 
 
+def press_escape(xserver: XServer, proc, name: str) -> None:
+    """Escape typed into the window named ``name``, found again first: in one run of the
+    whole suite the id found at the start had become invalid (BadWindow) while engine run went
+    on, once in several; the window is looked up anew (up to three times) and focused, and
+    the key is typed as a user types it."""
+    problems = []
+    for _ in range(3):
+        if proc.poll() is not None:
+            break
+        try:
+            window = xserver.find_window(name, timeout=10)
+            xserver.run("xdotool", "windowfocus", "--sync", window)
+            xserver.run("xdotool", "key", "Escape")
+            return
+        except (RuntimeError, TimeoutError) as exc:
+            problems.append(str(exc))
+            time.sleep(0.5)
+    raise AssertionError(f"could not type Escape into {name}: {problems}; engine run "
+                         f"{'exited ' + str(proc.returncode) if proc.poll() is not None else 'runs'}")
+
+
 def reference(scene: Path, backend: str, size, polygon: str = "auto",
               axes: bool = True) -> np.ndarray:
     """What ``engine render SCENE --time T --size WxH`` draws, with the same backend."""
@@ -173,7 +194,7 @@ def test_the_window_opens_at_the_scenes_time_without_its_axes(xserver, textured_
         with_axes = reference(own, "gl", SIZE, axes=True)
         right = slice(SIZE[0] // 2, None)
         assert np.abs(shot[:, right].astype(int) - with_axes[:, right]).max() > 100
-        xserver.run("xdotool", "key", "--window", window, "Escape")
+        press_escape(xserver, proc, "own_view.xml")
         _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
 
