@@ -1,13 +1,13 @@
-"""The soft rasterizer's two hot stages compiled with numba: fill and shade (cached on disk).
+"""The soft rasterizer's hot stages compiled with numba: fill, shade and lines (cached on disk).
 
 The numpy pipeline (``raster.rasterize`` + ``SoftBackend._depth_test`` for fill,
-``shading.shade`` + ``texture.sample`` for shade) stays the reference; these kernels compute
-the same numbers in the same order, one fragment or pixel at a time, so that a frame is at
-most a few rounding steps away from it (tests/test_soft_kernels.py renders every teacher scene
-both ways).  numpy alone spends its time building per-fragment temporaries -- candidates,
-edge values, winners -- and gathering them back; a loop that keeps one fragment in registers
-needs none of them (issue 16, part 4: test_4_6 at 512x512 from ~135 ms to the figures in
-benchmarks/bench_render.py).
+``shading.shade`` + ``texture.sample`` for shade, ``clip.clip_segments`` +
+``raster.rasterize_lines`` for lines) stays the reference; these kernels compute the same
+numbers in the same order, one fragment or pixel at a time (tests/test_soft_kernels.py
+renders every teacher scene both ways and draws random meshes and segments).  numpy alone
+spends its time building per-fragment temporaries -- candidates, edge values, winners -- and
+gathering them back; a loop that keeps one fragment in registers needs none of them (issue 16,
+part 4: test_4_6 at 512x512 from ~135 ms to the figures in benchmarks/bench_render.py).
 
 * ``fill`` walks each triangle's rows exactly as ``raster.rasterize`` does (the canonical edge
   functions, their closed-form row spans with a pixel of margin, the top-left rule) and depth
@@ -17,13 +17,18 @@ benchmarks/bench_render.py).
 * ``shade`` lights every covered pixel once (SEED_FEATURES 4.6, as ``shading.light_terms``)
   and samples its texture as ``texture.sample`` does: the same float32 footprint arithmetic on
   the same padded atlas, the trilinear blend folded into the bilinear weights.
+* ``lines`` clips each segment to the view volume as ``clip.clip_segments`` does, takes it to
+  the screen and steps it as ``raster.rasterize_lines`` does, with the same depth test (the
+  solar system's 514 000 path segments: 235 ms of a 445 ms numpy frame).
+
+Results: the buffers are the numpy path's bit for bit on every teacher scene and example.
 
 Threads: fragments must meet the depth buffer in draw order for ties to resolve as GL's, so
 ``fill`` is split by bands of rows, not by triangles, and ``shade`` by pixels; the backend
 runs the parts in its own Python threads (the kernels release the GIL).  numba's parallel
 loops are not used: its default thread pool aborts the process when two Python threads call
-into it at once.  Kernels return nothing (see engine/io/obj_kernels.py for why): every output is an
-array the caller allocated.
+into it at once.  ``lines`` runs on one thread.  Kernels return nothing (see
+engine/io/obj_kernels.py for why): every output is an array the caller allocated.
 """
 
 import math
