@@ -23,9 +23,9 @@ from engine.io.budget import MODEL_KEPT_PER_BYTE, TEXTURE_BACKEND_PER_PIXEL, par
 from engine.io.budget import TEXTURE_DECODED_PER_PIXEL
 from engine.render.offscreen import BYTES_PER_PIXEL
 
-_PEAK = ("import resource, sys; from engine.cli import main; code = main(sys.argv[1:]); "
-         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr); "
-         "sys.exit(code)")
+_PEAK = ("import sys; from engine.cli import main; code = main(sys.argv[1:]); "
+         "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]; "
+         "print(int(hwm.split()[1]) * 1024, file=sys.stderr); sys.exit(code)")
 
 
 def peak(folder: Path, scene: str, backend: str, size: str = "64x64") -> int:

@@ -4,7 +4,7 @@
 
 Writes the issue's two models with the project's own generator (``cone 1 2 5000 100``: 95 MiB,
 1 M triangles; ``sphere 1 1000 1000``: 195 MiB, 2 M triangles; ``--quick``: a 10 MiB cone),
-then, each in a fresh process (``resource`` gives its peak memory):
+then, each in a fresh process (its own peak memory: VmHWM):
 
 * ``read_obj`` with the compiled scanner (engine.io.obj_scan, the ``[fast]`` extra), the way a
   user's first load runs: the process imports the engine, loads numba's cached code, reads;
@@ -28,7 +28,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 _READ = r"""
-import json, resource, sys, time
+import json, sys, time
 start = time.perf_counter()
 from engine.io.obj_read import read_obj, parse_obj
 path, mode = sys.argv[1], sys.argv[2]
@@ -44,7 +44,8 @@ else:
         times.append(time.perf_counter() - t)
         del mesh
         mesh = None
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]  # own peak
+peak = int(hwm.split()[1]) * 1024
 print(json.dumps({"times": times, "import": t - start if mode == "slow" else None,
                   "total": time.perf_counter() - start, "peak": peak}))
 """
@@ -57,12 +58,12 @@ def _run(*words: str) -> dict:
 
 
 def _validate(scene: Path) -> dict:
-    code = ("import resource, subprocess, sys, time\n"
+    code = ("import subprocess, sys, time\n"
             "t = time.perf_counter()\n"
             "from engine.cli import main\n"
             f"code = main(['validate', {str(scene)!r}])\n"
-            "print(time.perf_counter() - t, "
-            "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)\n")
+            "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]\n"
+            "print(time.perf_counter() - t, int(hwm.split()[1]) * 1024)\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=REPO, check=True)
     seconds, peak = done.stdout.strip().splitlines()[-1].split()

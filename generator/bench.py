@@ -145,9 +145,9 @@ def format_teapot(path: Path, rows: list[dict]) -> str:
 
 
 #: runs the generator and prints its own peak resident memory last, on stderr
-_PEAK = ("import resource, sys; from generator.cli import main; code = main(sys.argv[1:]); "
-         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, file=sys.stderr); "
-         "sys.exit(code)")
+_PEAK = ("import sys; from generator.cli import main; code = main(sys.argv[1:]); "
+         "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0]; "
+         "print(int(hwm.split()[1]) * 1024, file=sys.stderr); sys.exit(code)")
 
 
 def cli_rows(teapot: Path | None) -> list[dict]:

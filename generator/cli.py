@@ -20,7 +20,7 @@ from engine.core.console import configure_logging, printable
 from engine.core.errors import BudgetError, EngineError, UsageError
 from engine.core.memory import MEMORY_BUDGET
 from engine.io.atomic import atomic_output
-from engine.io.obj_write import DEFAULT_DIGITS, iter_3d
+from engine.io.obj_write import DEFAULT_DIGITS, mesh_sections, stream_3d
 from generator.params import keyword, parse_arguments
 from generator.registry import UV_LAYOUTS, Primitive, Registry, default_registry
 
@@ -147,10 +147,13 @@ def generate(registry: Registry, name: str, words: list[str]) -> str:
     written = 0
     with atomic_output(output) as out:  # fails fast on an unwritable path, before the work
         mesh = prim.build(values, uv)
+        counts = mesh.vertex_count, mesh.triangle_count
+        sections = mesh_sections(mesh)
+        del mesh  # the writer frees each array once written (the faces' text is the peak)
         command = [name, *args] + (["--uv", uv] if uv != "readable" and prim.original_uv else [])
-        for block in iter_3d(mesh, " ".join(command), digits):
+        for block in stream_3d(sections, " ".join(command), digits):
             written += out.write(block)
-    return (f"wrote {output}: {mesh.vertex_count} vertices, {mesh.triangle_count} triangles "
+    return (f"wrote {output}: {counts[0]} vertices, {counts[1]} triangles "
             f"({_format_bytes(written)})")
 
 
