@@ -299,9 +299,9 @@ def test_an_animation_over_the_budget_is_refused_before_its_first_frame(small_sc
                                                                        capsys):
     start = time.perf_counter()
     code, _, err = engine(capsys, "render", small_scene, "-o", tmp_path / "a.gif", "--size",
-                          "2000x2000", "--frames", "300", "--backend", "soft")
+                          "2000x2000", "--frames", "600", "--backend", "soft")
     assert time.perf_counter() - start < 5
-    assert code == 2 and "300 frames held for the animation" in error_line(err)
+    assert code == 2 and "600 frames held for the animation" in error_line(err)
     assert "frames_%04d.png" in err and list(tmp_path.glob("a*")) == []
 
 
@@ -312,8 +312,9 @@ def test_budget_estimates():
         check_budget("gl", 16384, 16384)
     with pytest.raises(BudgetError, match=r"textures \(403 Mpixels\) would need about 4\.5 GiB"):
         check_budget("gl", 256, 256, texture_pixels=6 * 8192**2)
-    with pytest.raises(BudgetError, match="30 frames held"):
-        check_budget("soft", 4096, 4096, frames_held=30)
+    with pytest.raises(BudgetError, match="60 frames held"):  # 2 bytes a pixel held (GIF)
+        check_budget("soft", 4096, 4096, frames_held=60)
+    check_budget("soft", 4096, 4096, frames_held=60, animation="WEBP")  # 1: 3.4 GiB
     assert MEMORY_BUDGET == 4 * 2**30
 
 

@@ -36,17 +36,22 @@ from engine.io.atomic import atomic_output, temporary_prefix
 #: gl measured on llvmpipe: colour, ids, depth, the read-back and the driver's copies (the
 #: 16 of its buffers alone let a 16384^2 frame through as 4 GiB, which then peaked at 7.1 GB)
 BYTES_PER_PIXEL = {"soft": 160, "gl": 28}
-#: Bytes per pixel of each frame an animated GIF/WebP holds until it is written (RGB + palette).
-ANIMATION_BYTES_PER_PIXEL = 4
+#: Bytes per pixel of each frame an animated GIF/WebP holds until it is written.  Frames go to
+#: the encoder as they are drawn (engine.render.stream): Pillow's GIF writer keeps a palette
+#: copy of each (1 byte a pixel, and its change against the frame before), the WebP encoder
+#: only its compressed frames.  240 solar frames at 640x480 (74 Mpixels) peaked at 359 MB as
+#: GIF and 282 MB as WebP, against 600 and 555 MB when every RGB frame was held.
+ANIMATION_BYTES_PER_PIXEL = {"GIF": 2, "WEBP": 1}
 
 
 def check_budget(backend: str, width: int, height: int, frames_held: int = 0,
-                 texture_pixels: int = 0) -> None:
-    """Refuse up front an image (and ``frames_held`` frames kept for an animation, and the
-    backend's copies of ``texture_pixels`` texture pixels) that would need more than
-    MEMORY_BUDGET.  Raises BudgetError with the estimate."""
+                 texture_pixels: int = 0, animation: str = "GIF") -> None:
+    """Refuse up front an image (and ``frames_held`` frames kept for an ``animation`` in that
+    format, and the backend's copies of ``texture_pixels`` texture pixels) that would need
+    more than MEMORY_BUDGET.  Raises BudgetError with the estimate."""
     per_pixel = BYTES_PER_PIXEL.get(backend, BYTES_PER_PIXEL["soft"])
-    memory = width * height * (per_pixel + frames_held * ANIMATION_BYTES_PER_PIXEL)
+    memory = width * height * (per_pixel
+                               + frames_held * ANIMATION_BYTES_PER_PIXEL.get(animation, 4))
     textures = texture_backend_bytes(backend, texture_pixels)
     if memory + textures > MEMORY_BUDGET:
         if textures > memory:
@@ -271,7 +276,8 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
 
     backend = choose(backend)[0].name  # every worker draws with the one chosen here
     width, height = size or scene.window
-    check_budget(backend, width, height, 0 if pattern else frames, texture_pixels(scene))
+    check_budget(backend, width, height, 0 if pattern else frames, texture_pixels(scene),
+                 animation=fmt)
     times = [start + i / fps for i in range(frames)]
     if pattern:
         _render_frame_files(scene, folder, name, times, size, options, backend, progress, farm)
@@ -281,9 +287,18 @@ def render_animation(scene, output, frames: int, fps: float, start: float = 0.0,
         raise UsageError(f"cannot write {path}: folder {where} does not exist")
     if not os.access(where, os.W_OK):
         raise UsageError(f"cannot write {path}: folder {where} is not writable")
-    images = [to_image(rgb) for rgb in _frames(scene, times, size, options, backend, progress,
-                                               farm, None)]
-    with atomic_output(path) as out:
-        images[0].save(out, format=fmt, save_all=True, append_images=images[1:],
+    from engine.render.stream import DrawFailed, FrameStream
+
+    drawn = _frames(scene, times, size, options, backend, progress, farm, None)
+    try:
+        first = to_image(next(drawn))  # before the output exists: a first failure leaves none
+        rest = [FrameStream(drawn, frames - 1, first)] if frames > 1 else []
+        # the encoder takes each frame as it is drawn (engine.render.stream), not at the end
+        with atomic_output(path) as out:
+            first.save(out, format=fmt, save_all=True, append_images=rest,
                        duration=round(duration), loop=0)
+    except DrawFailed as failed:
+        raise failed.error from None
+    finally:
+        drawn.close()  # a farm's workers stop here, whatever ended the writing
     return frames
