@@ -155,7 +155,8 @@ def cli_rows(teapot: Path | None) -> list[dict]:
     writing to a temp dir: the start-up (``plane 1 1``) and big models (issue 16, part 5: peak
     memory at most 1.5 times the file written)."""
     commands = [["plane", "1", "1"], ["sphere", "1", "500", "500"],
-                ["torus", "1", "0.3", "500", "500"], ["box", "2", "300"]]
+                ["torus", "1", "0.3", "500", "500"], ["box", "2", "300"],
+                ["mobiusStrip", "1", "0.5", "1", "800", "200"], ["kleinBottle", "1", "400", "400"]]
     if teapot is not None:
         commands.append(["patch", str(teapot), "64"])
     env = dict(os.environ)

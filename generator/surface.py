@@ -103,23 +103,29 @@ def two_sided(mesh: MeshData, mirror: int = 0) -> MeshData:
     correctly with back-face culling on (open or one-sided surfaces: Möbius, Klein, ring).
 
     The copy's texcoord ``mirror`` (0: s, 1: t) becomes 1 - itself, so that each layer's
-    texture reads unmirrored from the side it faces."""
+    texture reads unmirrored from the side it faces.
+
+    ``mesh`` is consumed: each of its arrays is let go once it is copied into the two-layer
+    one, so that no more than one front array is held beside the result (the generator's
+    peak memory; issue 16, part 5).  The caller keeps no other reference to them."""
     n, t = mesh.vertex_count, mesh.triangle_count
-    # both layers written into the whole mesh's arrays (no back copy then a joined one: the
-    # generator's peak memory stays near the mesh's size; issue 16, part 5)
     positions = np.empty((2 * n, 3))
     positions[:n] = positions[n:] = mesh.positions
+    mesh.positions = positions[:n]  # the front's own array freed (a view keeps n valid)
     normals = np.empty((2 * n, 3))
     normals[:n] = mesh.normals
     np.negative(mesh.normals, out=normals[n:])
+    mesh.normals = None
     texcoords = None
     if mesh.texcoords is not None:
         texcoords = np.empty((2 * n, 2))
         texcoords[:n] = texcoords[n:] = mesh.texcoords
         np.subtract(1.0, mesh.texcoords[:, mirror], out=texcoords[n:, mirror])
+        mesh.texcoords = None
     indices = np.empty((2 * t, 3), np.int64)
     indices[:t] = mesh.indices
-    np.add(mesh.indices[:, ::-1], n, out=indices[t:])
+    mesh.indices = None
+    np.add(indices[:t, ::-1], n, out=indices[t:])
     return MeshData(positions, indices, normals=normals, texcoords=texcoords)
 
 

@@ -39,13 +39,21 @@ def _bottle(u, v):
     estimate=lambda radius, slices, stacks: (2 * (slices + 1) * (stacks + 1), 4 * slices * stacks),
 )
 def klein_bottle(radius, slices, stacks) -> MeshData:
+    return two_sided(_front(radius, slices, stacks))
+
+
+def _front(radius, slices, stacks) -> MeshData:
+    """The first layer; its intermediates are gone when it returns (as mobius._front)."""
     i, j = (x.ravel() for x in np.meshgrid(np.arange(stacks + 1), np.arange(slices + 1),
                                            indexing="ij"))
     u, v = dual.parameters(i * np.pi / stacks, j * 2 * np.pi / slices)
     pos, du, dv = dual.evaluate(_bottle(u, v))
+    del u, v
     normals, valid = surface_normals(du, dv)
+    del du, dv
     if not valid.all():  # not reached for this immersion; kept finite whatever happens
         normals[~valid] = [0.0, 1.0, 0.0]
-    front = MeshData(snap_zero(radius * pos, radius), grid_triangles(stacks, slices), normals,
-                     np.stack([1 - j / slices, i / stacks], 1))
-    return two_sided(front)
+    texcoords = np.stack([1 - j / slices, i / stacks], 1)
+    del i, j
+    return MeshData(snap_zero(radius * pos, radius), grid_triangles(stacks, slices), normals,
+                    texcoords)

@@ -44,6 +44,12 @@ def _check(radius, width, twists, slices, stacks):
     check=_check,
 )
 def mobius_strip(radius, width, twists, slices, stacks) -> MeshData:
+    return two_sided(_front(radius, width, twists, slices, stacks))
+
+
+def _front(radius, width, twists, slices, stacks) -> MeshData:
+    """The first layer; its intermediates (the dual numbers, the partials) are gone when it
+    returns, before two_sided doubles it."""
     i, j = (x.ravel() for x in np.meshgrid(np.arange(slices + 1), np.arange(stacks + 1),
                                            indexing="ij"))
     t, v = dual.parameters(i * 2 * np.pi / slices, -1.0 + 2.0 * j / stacks)
@@ -51,7 +57,9 @@ def mobius_strip(radius, width, twists, slices, stacks) -> MeshData:
     rho = radius + v * (width / 2) * dual.cos(tw)
     pos, du, dv = dual.evaluate((rho * dual.cos(t), v * (width / 2) * dual.sin(tw),
                                  rho * dual.sin(t)))
+    del t, v, tw, rho
     normals, _ = surface_normals(du, dv)  # never degenerate: |d/dv| = W/2 and rho > 0
-    front = MeshData(snap_zero(pos, radius), grid_triangles(slices, stacks), normals,
-                     np.stack([i / slices, j / stacks], 1))
-    return two_sided(front)
+    del du, dv
+    texcoords = np.stack([i / slices, j / stacks], 1)
+    del i, j
+    return MeshData(snap_zero(pos, radius), grid_triangles(slices, stacks), normals, texcoords)
