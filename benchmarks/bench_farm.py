@@ -11,6 +11,11 @@ are compared byte for byte with the one-worker run.  The cluster run starts a ``
 of K single-threaded worker processes first (its start-up is not counted: a cluster is up
 before a user sends work to it) and passes its address to ``--cluster``; it runs only for the
 length of that run, since an idle cluster's heartbeats take CPU from the others.
+
+The last run is the machine's ceiling for any farm: K independent one-worker renders of N/K
+frames each, started together (each its own start-up, nothing sent between them, the cores'
+threads shared out as a farm shares them).  On a virtual machine whose cores slow each other
+down (shared caches, a busy host), this is what "K times faster" can mean here.
 """
 
 from __future__ import annotations
@@ -29,11 +34,32 @@ ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
 
 
+def _command(scene: Path, out: Path, frames: int, size: str, backend: str, extra) -> list:
+    return [sys.executable, "-m", "engine.cli", "render", str(scene), "-o", str(out),
+            "--frames", str(frames), "--size", size, "--backend", backend, *extra]
+
+
 def _timed_render(scene: Path, out: Path, frames: int, size: str, backend: str, extra) -> float:
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "engine.cli", "render", str(scene), "-o", str(out),
-                    "--frames", str(frames), "--size", size, "--backend", backend, *extra],
-                   check=True, env=ENV, stdout=subprocess.DEVNULL)
+    subprocess.run(_command(scene, out, frames, size, backend, extra), check=True, env=ENV,
+                   stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def _timed_lone_processes(scene: Path, tmp: Path, frames: int, size: str, backend: str,
+                          count: int) -> float:
+    """The ceiling of any farm on this machine: ``count`` independent one-worker renders of
+    ``frames / count`` frames each (consecutive times), started together, timed to the last
+    one's exit: the same start-up in each, nothing shared, nothing sent between them."""
+    share = frames // count
+    start = time.perf_counter()
+    procs = [subprocess.Popen(_command(scene, tmp / f"lone{i}.webp", share, size, backend,
+                                       ["--workers", "1", "--time", str(i * share / 25)]),
+                              env=dict(ENV, CGENGINE_SOFT_THREADS=str(max(1, (os.cpu_count() or 1)
+                                                                          // count))),
+                              stdout=subprocess.DEVNULL) for i in range(count)]
+    if any(proc.wait() != 0 for proc in procs):
+        raise SystemExit("a lone render failed")
     return time.perf_counter() - start
 
 
@@ -73,11 +99,20 @@ def main() -> None:
                     (f"{args.workers} workers", ["--workers", str(args.workers)])]
             if not args.no_cluster:
                 runs.append((f"LocalCluster x{args.workers}", None))
+            lone = f"{args.workers} lone processes (ceiling)"
+            runs.append((lone, "lone"))
             times = {label: [] for label, _ in runs}
             same = {label: True for label, _ in runs}
             reference = None
             for _ in range(args.rounds):
                 for label, extra in runs:
+                    if extra == "lone":
+                        seconds = _timed_lone_processes(scene, tmp, args.frames, args.size,
+                                                        backend, args.workers)
+                        times[label].append(seconds)
+                        same[label] = None
+                        print(f"  {backend:4s} {label:18s} {seconds:7.1f} s", file=sys.stderr)
+                        continue
                     out = tmp / f"{backend}.webp"
                     with _cluster(args.workers, extra is None) as address:
                         seconds = _timed_render(scene, out, args.frames, args.size, backend,
@@ -98,7 +133,7 @@ def main() -> None:
     for backend, label, seconds, median, speedup, same in rows:
         shown = " / ".join(f"{t:.1f}" for t in seconds)
         print(f"| {backend} | {label} | {shown} s | {median:.1f} s | {speedup:.2f}x | "
-              f"{'yes' if same else 'NO'} |")
+              f"{'-' if same is None else 'yes' if same else 'NO'} |")
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ from pathlib import Path
 from engine import __version__
 from engine.core.console import KeptWarnings, configure_logging, printable
 from engine.core.errors import EngineError, Terminated
+from engine.core.memory import skip_final_collection
 from engine.core.textnum import is_integer, is_number
 
 
@@ -537,7 +538,10 @@ def main(argv: list[str] | None = None) -> int:
     with contextlib.suppress(ValueError):  # not the main thread (a test): leave SIGTERM be
         previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        return command(args)
+        code = command(args)
+        if argv is None:  # the program itself, not a caller (a test) that goes on afterwards
+            skip_final_collection()
+        return code
     except EngineError as exc:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2

@@ -199,3 +199,27 @@ def test_workers_die_with_a_killed_parent(animation, tmp_path):
 def _alive(pid: int) -> bool:
     fields = _stat(pid)
     return fields is not None and fields[0] != "Z"
+
+
+_FROZEN_AT_EXIT = ("import atexit, gc, sys\n"
+                   "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0))\n"
+                   "from engine.cli import main\n"
+                   "from engine.render.farm import preload\n"
+                   "{call}\n")
+
+
+@pytest.mark.parametrize("call, frozen", [
+    ("sys.argv = ['engine', 'render', sys.argv[1], '-o', sys.argv[2], '--size', '32x24']; "
+     "main()", True),  # the program: no final collection
+    ("main(['render', sys.argv[1], '-o', sys.argv[2], '--size', '32x24'])", False),  # a caller
+    ("preload(None)", True),  # a farm's worker
+])
+def test_a_finished_process_skips_the_final_collection(animation, tmp_path, call, frozen):
+    """The interpreter's last garbage collection walks every object of the loaded scenes (0.2-0.4
+    s for the solar system, and the farm's parent waited for each worker's): the program and
+    the farm's workers freeze the heap before they exit, a caller of main() is left alone."""
+    proc = subprocess.run([sys.executable, "-c", _FROZEN_AT_EXIT.format(call=call),
+                           str(animation), str(tmp_path / "a.png")],
+                          env=ENV, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split()[-1] == str(frozen), proc.stdout

@@ -66,3 +66,14 @@ def retain_freed_memory() -> bool:
     ok = ok and mallopt(_M_TOP_PAD, 64 * 2**20)
     _done = bool(ok)
     return _done
+
+
+def skip_final_collection() -> None:
+    """Let this process end without the interpreter's last garbage collection, which walks
+    every object a loaded scene made (0.2-0.4 s for the solar system; a render farm waits for
+    each worker's) only to free memory the system takes back anyway.  For a process that is
+    about to exit, its outputs written: the CLI once a command is done, a farm's workers at
+    exit.  atexit handlers still run."""
+    import gc
+
+    gc.freeze()

@@ -145,6 +145,11 @@ def preload(job: SceneJob | None, parent: int | None = None) -> None:
     the scene while the parent loads its own."""
     if parent is not None:
         _die_with(parent)
+    import atexit
+
+    from engine.core.memory import skip_final_collection
+
+    atexit.register(skip_final_collection)  # the parent waits for its workers' exit
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.getLogger().addHandler(logging.NullHandler())  # instead of Python's last resort
     if job is not None:
