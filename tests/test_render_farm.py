@@ -18,7 +18,8 @@ import pytest
 
 from engine.cli import main
 from engine.ecs.scene import load_scene
-from engine.render.farm import LocalFarm, chunks, default_workers, machine_cores
+from engine.render.farm import (IN_FLIGHT_PER_WORKER, LocalFarm, chunks, default_workers,
+                                 machine_cores)
 from engine.render.offscreen import render_animation
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
@@ -79,6 +80,9 @@ def test_chunks_cover_every_frame_once_in_order():
             assert max(len(r) for r in runs) <= 4
             if count >= 8 * workers:
                 assert len(runs) >= 2 * workers
+                # the end in single frames: no worker left with runs queued while others idle
+                tail = runs[-IN_FLIGHT_PER_WORKER * workers:]
+                assert all(len(r) == 1 for r in tail), (count, workers)
     assert default_workers(1) == 1 and default_workers(10**6) == machine_cores()
 
 

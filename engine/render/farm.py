@@ -67,10 +67,16 @@ def default_workers(frames: int) -> int:
 
 def chunks(count: int, workers: int, most: int = 4) -> list[range]:
     """Frame indices 0..count-1 in consecutive runs: at most ``most`` frames each (a task's
-    round trip is small next to a frame; a short run keeps the workers busy to the end), and
-    at least ``workers * IN_FLIGHT_PER_WORKER`` runs where there are that many frames."""
+    round trip is small next to a frame), at least ``workers * IN_FLIGHT_PER_WORKER`` runs
+    where there are that many frames, and the last ``workers * IN_FLIGHT_PER_WORKER`` runs'
+    worth of frames one a run: a worker holds its tasks in flight, so at the end one that has
+    two runs of four frames queued kept the others idle for the length of seven frames (0.7 s
+    of a 120-frame farm's 7 s here); single frames end the workers within about one."""
     size = max(1, min(most, count // max(1, workers * IN_FLIGHT_PER_WORKER)))
-    return [range(start, min(start + size, count)) for start in range(0, count, size)]
+    tail = min(count, workers * IN_FLIGHT_PER_WORKER * size) if size > 1 else 0
+    head = count - tail
+    return ([range(start, min(start + size, head)) for start in range(0, head, size)]
+            + [range(i, i + 1) for i in range(head, count)])
 
 
 # --- the worker side ---------------------------------------------------------------------------
