@@ -570,3 +570,53 @@ def test_a_signal_during_the_loop_ends_it_instead_of_raising_where_it_lands(sign
         signal.raise_signal(getattr(signal, signame))  # raises nothing here
         assert caught == [getattr(signal, signame)] and app.exits == 1
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+def _window_pixels(win) -> np.ndarray:
+    """The window's own framebuffer (what the panel drew into), top row first, RGB."""
+    from pyglet import gl
+
+    win.switch_to()
+    w, h = win.get_framebuffer_size()
+    data = (gl.GLubyte * (w * h * 4))()
+    gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE, data)
+    return np.frombuffer(data, np.uint8).reshape(h, w, 4)[::-1, :, :3].copy()
+
+
+@pytest.mark.parametrize("backend", ["gl", "soft"])
+def test_the_panel_draws_over_the_frame_and_leaves_the_gl_state_as_it_was(window_class,
+                                                                           close_scene,
+                                                                           backend):
+    """The panel's renderer (engine/window/imgui_draw.py) draws its window, text included,
+    over the frame and nothing beside it; afterwards blending and the scissor test are off
+    and the fill mode is the window's, for the scene, the HUD and the next frame."""
+    _panel_or_skip()
+    from pyglet import gl
+
+    win = open_window(window_class, close_scene, backend, visible=False)
+    try:
+        _settle(win)
+        frame = win._backend.read_color()  # the scene alone
+        shown = _window_pixels(win)
+        x0, y0, x1, y1 = (int(v) for v in win.panel.rects["Menu"])
+        inside = np.zeros(shown.shape[:2], bool)
+        inside[y0:y1, x0:x1] = True
+        differs = np.abs(shown.astype(int) - frame.astype(int)).max(axis=2) > 24
+        assert differs[inside].mean() > 0.5  # the panel's own background and widgets
+        assert not differs[~inside].any()    # and nothing of it elsewhere
+        assert (shown[inside].min(axis=1) > 200).sum() > 200  # its light text
+        for flag in (gl.GL_BLEND, gl.GL_SCISSOR_TEST, gl.GL_DEPTH_TEST):
+            assert not gl.glIsEnabled(flag), flag
+        ctx = win.panel.renderer.ctx  # the window context's lines mode survives the panel,
+        ctx.wireframe = True          # which draws itself filled
+        win.dispatch_event("on_draw")
+        mode = (gl.GLint * 2)()
+        gl.glGetIntegerv(gl.GL_POLYGON_MODE, mode)
+        assert mode[0] == gl.GL_LINE
+        lines = np.abs(_window_pixels(win).astype(int)
+                       - win._backend.read_color().astype(int)).max(axis=2) > 24
+        assert lines[inside].mean() > 0.5  # the panel filled over the frame, not in lines
+        ctx.wireframe = False
+        assert win.check_gl("drawing the panel") is None
+    finally:
+        win.close()

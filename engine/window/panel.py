@@ -6,8 +6,9 @@ name, six "Render Options" checkboxes and a "Camera Options" position field.  Th
 levels of detail, the shading and texture-filter modes, a time slider with pause and speed, and
 the scene's named entities as a list: clicking one selects it as picking does.
 
-Dear ImGui comes from ``imgui-bundle`` (the ``panel`` extra) and draws through its pyglet
-backend in the window's own GL context.  Where it is not installed the window keeps its text HUD
+Dear ImGui comes from ``imgui-bundle`` (the ``panel`` extra); it takes its input through
+imgui-bundle's pyglet backend and draws through moderngl in the window's own GL context
+(engine/window/imgui_draw.py).  Where it is not installed the window keeps its text HUD
 and says how to get the panel (``available``).  The window asks ``wants_mouse`` and
 ``wants_keyboard`` before acting on an event, so a click on the panel never picks through it and
 keys typed into a field never move the camera.
@@ -64,7 +65,8 @@ class MenuPanel:
 
     def __init__(self, window):
         from imgui_bundle import imgui
-        from imgui_bundle.python_backends import pyglet_backend
+
+        from engine.window.imgui_draw import ModernglRenderer, context_over_window
 
         self.imgui, self.window = imgui, window
         self.context = imgui.create_context()
@@ -73,7 +75,11 @@ class MenuPanel:
         style = imgui.get_style()  # compact: the whole panel fits a 512-pixel-high window
         style.item_spacing, style.frame_padding = (6.0, 3.0), (4.0, 2.0)
         window.switch_to()
-        self.renderer = pyglet_backend.create_renderer(window)
+        self._own_ctx = None  # soft draws no GL: the panel's moderngl context is its own
+        ctx = window.ctx
+        if ctx is None:
+            ctx = self._own_ctx = context_over_window()
+        self.renderer = ModernglRenderer(window, ctx)
         self.rects: dict[str, tuple[float, float, float, float]] = {}  # label -> x0 y0 x1 y1
         self.names = sorted(((name, e) for e, name in window.scene.name_of.items() if name),
                             key=lambda item: _natural(item[0]))
@@ -95,6 +101,8 @@ class MenuPanel:
         self.imgui.set_current_context(self.context)
         self.renderer.shutdown()
         self.imgui.destroy_context(self.context)
+        if self._own_ctx is not None:
+            self._own_ctx.release()
 
     # ----------------------------------------------------------- drawing
 
