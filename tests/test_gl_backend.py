@@ -201,3 +201,23 @@ def test_gl_textures_hold_the_soft_backends_mip_levels(size):
             gl.glBindTexture(GL_TEXTURE_2D, 0)
     finally:
         backend.close()
+
+
+def test_gl_ids_are_the_last_frames_drawn_when_asked(examples):
+    """Frames draw no id target; read_ids draws the last frame again with it: its ids are
+    those of that frame (not of an earlier one), as soft's are, and its colour is unchanged."""
+    from engine.core.frame import RenderOptions
+
+    surfaces = RenderOptions(axes=False, curves=False)
+    gl_scene = load_scene(examples / "animation.xml")
+    soft_scene = load_scene(examples / "animation.xml")
+    gl = render_frame(gl_scene, 0.0, (96, 72), surfaces, "gl")
+    first_ids = gl.read_ids()
+    for t in (1.3, 2.1):  # moved models: other ids under the same pixels
+        gl = render_frame(gl_scene, t, (96, 72), surfaces, "gl")
+        colour = gl.read_color()
+        ids = gl.read_ids()
+        soft = render_frame(soft_scene, t, (96, 72), surfaces, "soft")
+        assert (ids == soft.read_ids()).mean() > 0.99, t
+        assert np.array_equal(gl.read_color(), colour)  # drawing the ids changed no pixel
+    assert (ids != first_ids).mean() > 0.01  # the frames differ where the ids are compared

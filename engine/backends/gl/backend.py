@@ -77,8 +77,10 @@ class GLBackend(Backend):
             self._depth = ctx.depth_texture((width, height))
             self.depth_mode = gl_depth.convention(ctx)  # reversed Z where it can be had
             self.depth_mode.prepare(self._depth, width, height)
-            self.fbo = ctx.framebuffer([self._color, self._ids], self._depth)
-            self.fbo_lines = ctx.framebuffer([self._color], self._depth)
+            # frames draw into colour and depth only; the entity ids (a second target every
+            # fragment writes: about 12 % of test_4_6's frame on llvmpipe) when read_ids asks
+            self.fbo = ctx.framebuffer([self._color], self._depth)
+            self.fbo_ids = ctx.framebuffer([self._color, self._ids], self._depth)
         self._programs: dict = {}
         self.meshes: list = []
         self.textures: list = []
@@ -87,6 +89,7 @@ class GLBackend(Backend):
         self._present = None   # a colour-only framebuffer to copy from, made on first use
         self._circles = None   # the unit great circles every bounding sphere is drawn with
         self._instances = InstanceBuffers(self.ctx)
+        self._last_frame, self._ids_drawn = None, False  # the frame read_ids draws again
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -159,11 +162,12 @@ class GLBackend(Backend):
         with self.ctx:  # make this context current (a window may have its own), then restore
             self.depth_mode.begin()
             try:
-                self._draw(frame)
+                self._draw(frame, self.fbo)
             finally:
                 self.depth_mode.end()
+        self._last_frame, self._ids_drawn = frame, False
 
-    def _draw(self, frame: FrameData) -> None:
+    def _draw(self, frame: FrameData, target) -> None:
         import moderngl
 
         ctx = self.ctx
@@ -177,8 +181,8 @@ class GLBackend(Backend):
         keyed = [lines for lines in frame.overlays if lines.key is not None]
         keyed_paths = [draw for draw in frame.paths if draw.key is not None]
         cached = self._overlays.draw_keyed(keyed, keyed_paths, frame)
-        self.fbo.use()
-        self.fbo.clear(*frame.clear_color, 1.0, depth=self.depth_mode.clear)
+        target.use()
+        target.clear(*frame.clear_color, 1.0, depth=self.depth_mode.clear)
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = self.depth_mode.func
@@ -220,11 +224,11 @@ class GLBackend(Backend):
             vao.render(moderngl.TRIANGLES, instances=len(batch.models))
         ctx.wireframe = False
         if cached == "cached":
-            self._overlays.composite(self.fbo_lines)
+            self._overlays.composite(self.fbo)
         unkeyed = [lines for lines in frame.overlays if lines.key is None]
         moving = [draw for draw in frame.paths if draw.key is None]
         if unkeyed or moving or cached == "direct":
-            self.fbo_lines.use()
+            self.fbo.use()
             ctx.disable(moderngl.CULL_FACE)
             if cached == "direct":
                 self._overlays.draw_direct(keyed, keyed_paths, frame)
@@ -240,7 +244,7 @@ class GLBackend(Backend):
         import moderngl
 
         ctx = self.ctx
-        self.fbo_lines.use()
+        self.fbo.use()
         ctx.disable(moderngl.CULL_FACE)
         if self._circles is None:
             self._circles = ctx.buffer(great_circles().tobytes())
@@ -267,7 +271,7 @@ class GLBackend(Backend):
         # RGB straight from the driver (glReadPixels packs it): dropping alpha in numpy was a
         # strided byte copy of 4.4 ms at 512x512; the rows are then flipped whole
         with self.ctx:
-            data = self.fbo_lines.read(components=3, alignment=1)
+            data = self.fbo.read(components=3, alignment=1)
         raw = np.frombuffer(data, dtype=np.uint8).reshape(self.height, self.width, 3)
         return np.ascontiguousarray(raw[::-1])
 
@@ -278,7 +282,16 @@ class GLBackend(Backend):
         return np.ascontiguousarray(self.depth_mode.to_reversed(raw[::-1]), dtype=np.float32)
 
     def read_ids(self) -> np.ndarray:
+        """The last frame's entity ids: that frame drawn again with its id target (a click's
+        cost, not every frame's; the same frame gives the same colour)."""
         with self.ctx:
+            if not self._ids_drawn and self._last_frame is not None:
+                self.depth_mode.begin()
+                try:
+                    self._draw(self._last_frame, self.fbo_ids)
+                finally:
+                    self.depth_mode.end()
+                self._ids_drawn = True
             data = self._ids.read()
         raw = np.frombuffer(data, dtype=np.uint32).reshape(self.height, self.width)
         return np.ascontiguousarray(raw[::-1])
@@ -300,7 +313,7 @@ class GLBackend(Backend):
             self._instances.release()
             if self._overlays is not None:
                 self._overlays.release()
-            for obj in (self.fbo, self.fbo_lines, self._present, self._circles, self._color,
+            for obj in (self.fbo, self.fbo_ids, self._present, self._circles, self._color,
                         self._ids, self._depth, *self._programs.values(), *self.textures):
                 if obj is not None:
                     obj.release()
