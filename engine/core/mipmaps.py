@@ -64,12 +64,14 @@ def reduce_axis(img: np.ndarray, axis: int) -> np.ndarray:
 
 def mip_levels(image: np.ndarray) -> list[np.ndarray]:
     """Every level of ``image`` ((H, W, 3|4) uint8, or float in [0, 1]; rows in the image's
-    order) as (h_k, w_k, 3) uint8 RGB arrays, level 0 first (alpha is dropped: GL_RGB)."""
+    order) as (h_k, w_k, 3) uint8 RGB arrays, level 0 first (alpha is dropped: GL_RGB).  Level
+    0 of a uint8 image is a view of its RGB (the gl backend uploads the image itself as level 0
+    and the soft one copies it into its atlas: a contiguous copy was a quarter of the time)."""
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] not in (3, 4):
         raise ValueError(f"expected an (H, W, 4) or (H, W, 3) image, got shape {image.shape}")
-    if image.dtype == np.uint8:
-        level = image[..., :3].astype(np.float32) * np.float32(1.0 / 255.0)
+    if image.dtype == np.uint8:  # cast and scale in one pass (the same float32 products)
+        level = np.multiply(image[..., :3], np.float32(1.0 / 255.0), dtype=np.float32)
     elif image.dtype.kind == "f":  # already-normalised float images are taken as they are
         level = np.asarray(image[..., :3], dtype=np.float32)
     else:
@@ -77,17 +79,24 @@ def mip_levels(image: np.ndarray) -> list[np.ndarray]:
     h, w = image.shape[:2]
     sizes = mip_sizes(w, h)
     # level 0 is the image itself (x / 255 stored in 8 bits is x again)
-    out = [np.ascontiguousarray(image[..., :3]) if image.dtype == np.uint8 else _stored(level)]
+    out = [image[..., :3] if image.dtype == np.uint8 else _stored(level)]
     if image.dtype != np.uint8:
         level = out[0].astype(np.float32) * np.float32(1.0 / 255.0)
     for lw, lh in sizes[1:]:
         level = reduce_axis(reduce_axis(level, 0), 1)   # along t, then along s
         assert level.shape[:2] == (lh, lw)
-        out.append(_stored(level))
-        level = out[-1].astype(np.float32) * np.float32(1.0 / 255.0)  # filter what is stored
+        out.append(_stored(level, scratch=True))
+        # filter what is stored
+        level = np.multiply(out[-1], np.float32(1.0 / 255.0), dtype=np.float32)
     return out
 
 
-def _stored(level: np.ndarray) -> np.ndarray:
-    """A float level in [0, 1] as the 8 bits an RGB8 texture keeps."""
-    return np.rint(np.clip(level, 0.0, 1.0) * np.float32(255.0)).astype(np.uint8)
+def _stored(level: np.ndarray, scratch: bool = False) -> np.ndarray:
+    """A float level in [0, 1] as the 8 bits an RGB8 texture keeps (``scratch``: ``level``
+    may be overwritten on the way, saving three temporaries)."""
+    if not scratch:
+        level = level.copy()
+    np.clip(level, 0.0, 1.0, out=level)
+    level *= np.float32(255.0)
+    np.rint(level, out=level)
+    return level.astype(np.uint8)
