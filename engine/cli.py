@@ -538,10 +538,7 @@ def main(argv: list[str] | None = None) -> int:
     with contextlib.suppress(ValueError):  # not the main thread (a test): leave SIGTERM be
         previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        code = command(args)
-        if argv is None:  # the program itself, not a caller (a test) that goes on afterwards
-            skip_final_collection()
-        return code
+        return command(args)
     except EngineError as exc:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
@@ -558,5 +555,14 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def entry() -> int:
+    """The ``engine`` program (its console script and ``python -m engine.cli``): main(), then
+    the end of the process without the interpreter's final collection.  A caller that goes on
+    after main() keeps its collector."""
+    code = main()
+    skip_final_collection()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())

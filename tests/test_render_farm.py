@@ -207,15 +207,16 @@ def _alive(pid: int) -> bool:
 
 _FROZEN_AT_EXIT = ("import atexit, gc, sys\n"
                    "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0))\n"
-                   "from engine.cli import main\n"
+                   "from engine.cli import entry, main\n"
                    "from engine.render.farm import preload\n"
                    "{call}\n")
 
 
 @pytest.mark.parametrize("call, frozen", [
     ("sys.argv = ['engine', 'render', sys.argv[1], '-o', sys.argv[2], '--size', '32x24']; "
-     "main()", True),  # the program: no final collection
-    ("main(['render', sys.argv[1], '-o', sys.argv[2], '--size', '32x24'])", False),  # a caller
+     "entry()", True),  # the program: no final collection
+    ("sys.argv = ['engine', 'render', sys.argv[1], '-o', sys.argv[2], '--size', '32x24']; "
+     "main()", False),  # a caller of main(), even one that reads sys.argv
     ("preload(None)", True),  # a farm's worker
 ])
 def test_a_finished_process_skips_the_final_collection(animation, tmp_path, call, frozen):

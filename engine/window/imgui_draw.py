@@ -15,7 +15,8 @@ This renderer keeps the mixin that turns pyglet events into ImGui input and repl
   that grow when needed;
 - the font atlas sampled NEAREST: ImGui places glyphs on whole pixels, and with no lines or
   round corners baked into the atlas (its flags, set here) nothing samples between texels, so
-  the pixels are those of bilinear sampling at a quarter of the texel reads.
+  the pixels are those of bilinear sampling at a quarter of the texel reads (LINEAR again on
+  a display that scales the framebuffer, where glyph texels are enlarged).
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
     def __init__(self, window, ctx: moderngl.Context, attach_callbacks: bool = True):
         self.ctx = ctx
         self._textures: dict[int, moderngl.Texture] = {}
+        self._filter = (moderngl.NEAREST, moderngl.NEAREST)  # LINEAR on a scaled display
         atlas = imgui.get_io().fonts  # nothing baked that is sampled between texels
         atlas.flags |= (imgui.ImFontAtlasFlags_.no_baked_lines
                         | imgui.ImFontAtlasFlags_.no_baked_round_corners)
@@ -94,8 +96,10 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
             index_buffer=self._indices, index_element_size=imgui.INDEX_SIZE)
 
     def _invalidate_device_objects(self) -> None:
-        for thing in (self._vao, self._vertices, self._indices, self._program):
+        for thing in (self._vao, self._vertices, self._indices, self._program,
+                      *self._textures.values()):  # those ImGui still held, too
             thing.release()
+        self._textures.clear()
 
     @staticmethod
     def _ensure(buffer: moderngl.Buffer, size: int) -> None:
@@ -114,7 +118,7 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
             assert tex.format == imgui.ImTextureFormat.rgba32
             pixels = tex.get_pixels_array()
             texture = self.ctx.texture((tex.width, tex.height), 4, pixels.tobytes())
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            texture.filter = self._filter
             texture.repeat_x = texture.repeat_y = False
             self._textures[texture.glo] = texture
             tex.set_tex_id(texture.glo)
@@ -145,6 +149,12 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
             self._handle_mouse_cursor()
             return
         draw_data.scale_clip_rects(scale)
+        wanted = ((moderngl.NEAREST,) * 2 if (scale[0], scale[1]) == (1.0, 1.0)
+                  else (moderngl.LINEAR,) * 2)  # glyph texels enlarged: smooth them
+        if wanted != self._filter:
+            self._filter = wanted
+            for texture in self._textures.values():
+                texture.filter = wanted
         ctx = self.ctx
         wireframe = ctx.wireframe
         ctx.screen.use()
@@ -203,8 +213,11 @@ def context_over_window() -> moderngl.Context:
     outlive this window (tests open many, each with its own GL context)."""
     from collections import deque
 
-    from _moderngl import DefaultLoader
-    from moderngl import mgl
+    try:
+        from _moderngl import DefaultLoader
+        from moderngl import mgl
+    except ImportError:  # a moderngl without its own loader: glcontext's, as the gl window's
+        return moderngl.create_context(require=330)
 
     ctx = moderngl.Context.__new__(moderngl.Context)
     ctx.mglo, ctx.version_code = mgl.create_context(context=DefaultLoader())

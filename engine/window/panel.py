@@ -77,9 +77,15 @@ class MenuPanel:
         window.switch_to()
         self._own_ctx = None  # soft draws no GL: the panel's moderngl context is its own
         ctx = window.ctx
-        if ctx is None:
-            ctx = self._own_ctx = context_over_window()
-        self.renderer = ModernglRenderer(window, ctx)
+        try:
+            if ctx is None:
+                ctx = self._own_ctx = context_over_window()
+            self.renderer = ModernglRenderer(window, ctx)
+        except Exception:  # the window shows its text HUD: nothing of the panel kept
+            if self._own_ctx is not None:
+                self._own_ctx.release()
+            imgui.destroy_context(self.context)
+            raise
         self.rects: dict[str, tuple[float, float, float, float]] = {}  # label -> x0 y0 x1 y1
         self.names = sorted(((name, e) for e, name in window.scene.name_of.items() if name),
                             key=lambda item: _natural(item[0]))

@@ -97,6 +97,7 @@ class GLBackend(Backend):
 
     def _upload(self, meshes, textures) -> None:
         ctx = self.ctx
+        self._last_frame, self._ids_drawn = None, False  # it named the meshes replaced here
         self._instances.release()  # its vertex arrays name the meshes' buffers
         self.meshes = []
         for mesh in meshes:
@@ -286,11 +287,13 @@ class GLBackend(Backend):
         cost, not every frame's; the same frame gives the same colour)."""
         with self.ctx:
             if not self._ids_drawn and self._last_frame is not None:
+                moved = self._overlays._moved  # the line cache's view of the frames drawn
                 self.depth_mode.begin()
                 try:
                     self._draw(self._last_frame, self.fbo_ids)
                 finally:
                     self.depth_mode.end()
+                    self._overlays._moved = moved  # the same frame again is no still camera
                 self._ids_drawn = True
             data = self._ids.read()
         raw = np.frombuffer(data, dtype=np.uint32).reshape(self.height, self.width)
@@ -305,6 +308,7 @@ class GLBackend(Backend):
             self.ctx.copy_framebuffer(framebuffer, self._present)
 
     def close(self) -> None:
+        self._last_frame = None
         """Free this backend's GL objects; the context too unless it was lent (a window's)."""
         if self._own_context:
             gl_context.release_context(self.ctx)
