@@ -4,6 +4,9 @@ the right pixel, screenshots.  Skips without a GL context (fails in CI, like the
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -293,7 +296,7 @@ def test_losing_the_focus_ends_every_held_key(window_class, scene):
 def _panel_or_skip():
     from engine.window.panel import available
 
-    why = available(headless=True)
+    why = available()
     if why:
         if os.environ.get("CI"):
             pytest.fail(why)
@@ -502,8 +505,8 @@ def test_panel_modes_time_slider_pause_and_speed(window_class, close_scene):
 def test_without_imgui_the_text_hud_says_how_to_get_the_panel(window_class, scene, monkeypatch):
     from engine.window import panel
 
-    monkeypatch.setattr(panel, "available", lambda headless=False: "the Menu panel needs "
-                        "imgui-bundle and PyOpenGL (pip install 'cg-scene-engine[panel]'): "
+    monkeypatch.setattr(panel, "available", lambda: "the Menu panel needs "
+                        "imgui-bundle (pip install 'cg-scene-engine[panel]'): "
                         "ModuleNotFoundError: No module named 'imgui_bundle'")
     win = open_window(window_class, scene, "soft", visible=False)
     try:
@@ -620,3 +623,40 @@ def test_the_panel_draws_over_the_frame_and_leaves_the_gl_state_as_it_was(window
         assert win.check_gl("drawing the panel") is None
     finally:
         win.close()
+
+
+def test_the_panels_input_maps_pyglets_keys_and_imports_no_pyopengl(tmp_path):
+    """The panel takes pyglet's events itself (engine/window/imgui_input.py): letters, digits,
+    function keys and the modifiers' sides map to ImGui's keys (a side's key holds its
+    modifier too), and a window with the panel imports no PyOpenGL (0.2 s of its first
+    frame, which imgui-bundle's pyglet backend cost)."""
+    _panel_or_skip()
+    from imgui_bundle import imgui
+
+    from engine.window.imgui_input import key_table
+
+    table, key = key_table(), keys()
+    assert table[key.A] == (imgui.Key.a, None) and table[key._7] == (imgui.Key._7, None)
+    assert table[key.F12] == (imgui.Key.f12, None)
+    assert table[key.RETURN] == (imgui.Key.enter, None)
+    assert table[key.LCTRL] == (imgui.Key.left_ctrl, imgui.Key.mod_ctrl)
+    assert table[key.RSHIFT] == (imgui.Key.right_shift, imgui.Key.mod_shift)
+    assert len(table) > 90
+    script = ("import sys, pyglet\n"
+              "pyglet.options['headless'] = True\n"
+              "sys.path.insert(0, sys.argv[2])\n"
+              "from pathlib import Path\n"
+              "from tests.test_window import ball_scene\n"
+              "from engine.window import make_window_class\n"
+              "scene = ball_scene(Path(sys.argv[1]), \"<world><window width='64' height='48'/>"
+              "<group><models><model file='ball.3d' name='b'/></models></group></world>\")\n"
+              "win = make_window_class()(scene, 'soft', visible=False)\n"
+              "assert win.panel is not None, win.panel_note\n"
+              "win.dispatch_event('on_draw')\n"
+              "print(sorted(m for m in sys.modules if m == 'OpenGL' or m.startswith('OpenGL.')))\n"
+              "win.close()\n")
+    root = str(Path(__file__).resolve().parents[1])
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path), root],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"

@@ -143,7 +143,7 @@ def test_real_window_shows_the_scene(xserver, textured_scene, backend, panel, tm
     if panel:
         import importlib.util
 
-        missing = [m for m in ("imgui_bundle", "OpenGL") if importlib.util.find_spec(m) is None]
+        missing = [m for m in ("imgui_bundle",) if importlib.util.find_spec(m) is None]
         why = f"the panel needs {', '.join(missing)}" if missing else ""
         if why:
             if os.environ.get("CI"):

@@ -103,7 +103,7 @@ def make_window_class():
             self.screenshots = screenshots or Path(".")
             self.fps, self.frames_drawn, self.fps_samples = 0.0, 0, []
             self._frames, self._fps_clock, self._shots = 0, time.perf_counter(), 0
-            hint = menu.available(headless) if panel else ""
+            hint = menu.available() if panel else ""
             self.panel = None
             if panel and not hint:
                 try:

@@ -1,22 +1,24 @@
-"""Dear ImGui's draw lists drawn through moderngl, with imgui-bundle's pyglet input handling.
+"""Dear ImGui's draw lists drawn through moderngl, for the Menu panel.
 
 imgui-bundle's own pyglet renderer draws through PyOpenGL: a frame of the Menu panel cost 0.9 ms
 of Python (about twenty glGet queries to save and restore the GL state, then a PyOpenGL call of
 several microseconds for every buffer, texture, scissor box and draw), and on llvmpipe another
 1-1.5 ms of fragments (bilinear font sampling over the whole translucent panel): test_4_3 at
-512x512 ran at 110-140 FPS with the panel against 180-230 without (issue 16, part 2).
+512x512 ran at 110-140 FPS with the panel against 180-230 without (issue 16, part 2); and
+importing PyOpenGL took 0.2 s of the window's first frame.
 
-This renderer keeps the mixin that turns pyglet events into ImGui input and replaces the drawing:
+This renderer (with engine/window/imgui_input.py for the window's events) does without it:
 
 - the window's moderngl context (the gl backend's, or one made over the window's own context
   for soft), whose state after the panel is set back to what the window uses (blend and the
   scissor test off, the fill mode it had) instead of being queried;
 - each draw list's vertices and indices written straight from ImGui's memory into two buffers
   that grow when needed;
-- the font atlas sampled NEAREST: ImGui places glyphs on whole pixels, and with no lines or
-  round corners baked into the atlas (its flags, set here) nothing samples between texels, so
-  the pixels are those of bilinear sampling at a quarter of the texel reads (LINEAR again on
-  a display that scales the framebuffer, where glyph texels are enlarged).
+- ImGui's textures (the font atlas) made, grown and freed as ImGui asks (its
+  RendererHasTextures protocol), and sampled NEAREST: ImGui places glyphs on whole pixels, and
+  with no lines or round corners baked into the atlas (its flags, set here) nothing samples
+  between texels, so the pixels are those of bilinear sampling at a quarter of the texel reads
+  (LINEAR again on a display that scales the framebuffer, where glyph texels are enlarged).
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ import ctypes
 
 import moderngl
 from imgui_bundle import imgui
-from imgui_bundle.python_backends.opengl_base_backend import BaseOpenGLRenderer
-from imgui_bundle.python_backends.pyglet_backend import PygletMixin
+
+from engine.window.imgui_input import PygletInput
 
 _VERTEX = """
 #version 330
@@ -60,22 +62,36 @@ def _memory(address: int, size: int):
     return (ctypes.c_char * size).from_address(address)
 
 
-class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
-    """Draws ImGui's draw data into ``ctx``'s default framebuffer each ``render``; takes the
-    window's input events as imgui-bundle's pyglet renderer does."""
+class ModernglRenderer:
+    """Draws ImGui's draw data into ``ctx``'s default framebuffer each ``render``, and feeds
+    ImGui the window's input (``PygletInput``)."""
 
-    def __init__(self, window, ctx: moderngl.Context, attach_callbacks: bool = True):
+    def __init__(self, window, ctx: moderngl.Context):
+        if not imgui.get_current_context():
+            raise RuntimeError("no current ImGui context (imgui.create_context() first)")
         self.ctx = ctx
+        self.io = imgui.get_io()
         self._textures: dict[int, moderngl.Texture] = {}
         self._filter = (moderngl.NEAREST, moderngl.NEAREST)  # LINEAR on a scaled display
-        atlas = imgui.get_io().fonts  # nothing baked that is sampled between texels
+        atlas = self.io.fonts  # nothing baked that is sampled between texels
         atlas.flags |= (imgui.ImFontAtlasFlags_.no_baked_lines
                         | imgui.ImFontAtlasFlags_.no_baked_round_corners)
-        super().__init__()  # the mixin's key map, then the base's device objects and flags
-        self._set_pixel_ratio(window)
-        self._init_clipboard(window)
-        if attach_callbacks:
-            self._attach_callbacks(window)
+        self._create_device_objects()
+        self.io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
+        largest = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 4096)
+        platform = imgui.get_platform_io()
+        platform.renderer_texture_max_width = platform.renderer_texture_max_height = largest
+        self.input = PygletInput(window)
+
+    def shutdown(self) -> None:
+        """Free ImGui's textures (as ImGui is told) and the GL objects; stop taking input."""
+        for tex in imgui.get_platform_io().textures:
+            if tex.ref_count == 1:
+                tex.status = imgui.ImTextureStatus.want_destroy
+                self._update_texture(tex)
+        self.io.backend_flags &= ~imgui.BackendFlags_.renderer_has_textures
+        self._invalidate_device_objects()
+        self.input.detach()
 
     # ------------------------------------------------------------ device objects
 
@@ -109,6 +125,11 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
             buffer.orphan(max(size, 2 * buffer.size))
 
     # ------------------------------------------------------------ textures
+
+    def _update_textures(self) -> None:
+        for tex in imgui.get_platform_io().textures:
+            if tex.status != imgui.ImTextureStatus.ok:
+                self._update_texture(tex)
 
     def _update_texture(self, tex) -> None:
         """ImGui's texture requests (the font atlas: made once, grown when new glyphs are
@@ -146,7 +167,7 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
         fb_width, fb_height = int(width * scale[0]), int(height * scale[1])
         self._update_textures()
         if fb_width <= 0 or fb_height <= 0 or not draw_data.cmd_lists:
-            self._handle_mouse_cursor()
+            self.input.update_cursor()
             return
         draw_data.scale_clip_rects(scale)
         wanted = ((moderngl.NEAREST,) * 2 if (scale[0], scale[1]) == (1.0, 1.0)
@@ -193,7 +214,7 @@ class ModernglRenderer(PygletMixin, BaseOpenGLRenderer):
             _scissor_off()  # and the test off: moderngl's whole is the size it first saw
             ctx.disable(moderngl.BLEND)
             ctx.wireframe = wireframe
-        self._handle_mouse_cursor()
+        self.input.update_cursor()
 
 
 def _scissor_off() -> None:

@@ -6,8 +6,8 @@ name, six "Render Options" checkboxes and a "Camera Options" position field.  Th
 levels of detail, the shading and texture-filter modes, a time slider with pause and speed, and
 the scene's named entities as a list: clicking one selects it as picking does.
 
-Dear ImGui comes from ``imgui-bundle`` (the ``panel`` extra); it takes its input through
-imgui-bundle's pyglet backend and draws through moderngl in the window's own GL context
+Dear ImGui comes from ``imgui-bundle`` (the ``panel`` extra); it takes the window's events
+(engine/window/imgui_input.py) and draws through moderngl in the window's own GL context
 (engine/window/imgui_draw.py).  Where it is not installed the window keeps its text HUD
 and says how to get the panel (``available``).  The window asks ``wants_mouse`` and
 ``wants_keyboard`` before acting on an event, so a click on the panel never picks through it and
@@ -16,7 +16,6 @@ keys typed into a field never move the camera.
 
 from __future__ import annotations
 
-import os
 import re
 import time
 
@@ -37,20 +36,12 @@ RENDER_OPTIONS = (
 LIST_ROWS = 8
 
 
-def available(headless: bool = False) -> str:
+def available() -> str:
     """'' when the panel can be shown, else why not (with how to get it)."""
-    if headless:  # PyOpenGL must speak EGL to a headless pyglet window's context
-        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     try:
-        import OpenGL
-
-        # the window reads the GL error flag once a frame (present.check_gl); PyOpenGL's check
-        # after every call would only slow the panel and raise errors of its own kind
-        OpenGL.ERROR_CHECKING = False
         from imgui_bundle import imgui  # noqa: F401
-        from imgui_bundle.python_backends import pyglet_backend  # noqa: F401
-    except Exception as exc:  # noqa: BLE001 - missing, or PyOpenGL missing or broken
-        return f"the Menu panel needs imgui-bundle and PyOpenGL ({INSTALL_HINT}): " \
+    except Exception as exc:  # noqa: BLE001 - missing, or broken
+        return f"the Menu panel needs imgui-bundle ({INSTALL_HINT}): " \
                f"{type(exc).__name__}: {exc}"
     return ""
 
