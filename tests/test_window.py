@@ -608,6 +608,7 @@ def test_the_panel_draws_over_the_frame_and_leaves_the_gl_state_as_it_was(window
         assert differs[inside].mean() > 0.5  # the panel's own background and widgets
         assert not differs[~inside].any()    # and nothing of it elsewhere
         assert (shown[inside].min(axis=1) > 200).sum() > 200  # its light text
+        assert win._hud is None and win._help is None  # no text label made (nor its font)
         for flag in (gl.GL_BLEND, gl.GL_SCISSOR_TEST, gl.GL_DEPTH_TEST):
             assert not gl.glIsEnabled(flag), flag
         ctx = win.panel.renderer.ctx  # the window context's lines mode survives the panel,

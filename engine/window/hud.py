@@ -14,16 +14,31 @@ class TextOverlays:
     """pyglet labels drawn over the frame (mixed into the pyglet window)."""
 
     def init_overlays(self, panel_hint: str) -> None:
-        import pyglet
-
-        self.hud = pyglet.text.Label("", x=8, y=8, font_size=11, multiline=True, width=900,
-                                     anchor_y="bottom")
-        self.help = pyglet.text.Label(HELP, x=8, y=self.height - 8, font_size=10,
-                                      multiline=True, width=900, anchor_y="top",
-                                      font_name="monospace")
+        # the labels are made when first drawn: the first one loads a font (0.06 s), which a
+        # window with the panel never needs unless the panel is hidden
+        self._hud = self._help = None
         self._help_back = None  # the help's dark box, made when the help is first shown
         self.panel_hint = panel_hint  # how to get the panel ('' when it is there)
         self._message, self._message_until = "", 0.0
+
+    @property
+    def hud(self):
+        if self._hud is None:
+            import pyglet
+
+            self._hud = pyglet.text.Label("", x=8, y=8, font_size=11, multiline=True,
+                                          width=900, anchor_y="bottom")
+        return self._hud
+
+    @property
+    def help(self):
+        if self._help is None:
+            import pyglet
+
+            self._help = pyglet.text.Label(HELP, x=8, y=self.height - 8, font_size=10,
+                                           multiline=True, width=900, anchor_y="top",
+                                           font_name="monospace")
+        return self._help
 
     def say(self, message: str) -> None:
         """Show ``message`` in the HUD or the panel for a few seconds."""
