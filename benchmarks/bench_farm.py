@@ -32,6 +32,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+FPS = 25  # engine render's default --fps: where each lone process's share starts
 
 
 def _command(scene: Path, out: Path, frames: int, size: str, backend: str, extra) -> list:
@@ -54,7 +55,7 @@ def _timed_lone_processes(scene: Path, tmp: Path, frames: int, size: str, backen
     share = frames // count
     start = time.perf_counter()
     procs = [subprocess.Popen(_command(scene, tmp / f"lone{i}.webp", share, size, backend,
-                                       ["--workers", "1", "--time", str(i * share / 25)]),
+                                       ["--workers", "1", "--time", str(i * share / FPS)]),
                               env=dict(ENV, CGENGINE_SOFT_THREADS=str(max(1, (os.cpu_count() or 1)
                                                                           // count))),
                               stdout=subprocess.DEVNULL) for i in range(count)]

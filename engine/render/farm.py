@@ -20,6 +20,7 @@ parent, whose atomic outputs then leave nothing behind.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import logging
 import os
@@ -31,6 +32,7 @@ from dataclasses import dataclass
 from engine.core.cores import machine_cores
 from engine.core.errors import BackendError, EngineError
 from engine.core.frame import RenderOptions
+from engine.core.memory import skip_final_collection
 
 #: Tasks in flight per worker: enough that none idles between tasks, few enough that finished
 #: frames waiting for an earlier one stay few.
@@ -151,10 +153,6 @@ def preload(job: SceneJob | None, parent: int | None = None) -> None:
     the scene while the parent loads its own."""
     if parent is not None:
         _die_with(parent)
-    import atexit
-
-    from engine.core.memory import skip_final_collection
-
     atexit.register(skip_final_collection)  # the parent waits for its workers' exit
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.getLogger().addHandler(logging.NullHandler())  # instead of Python's last resort

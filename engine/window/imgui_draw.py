@@ -101,13 +101,10 @@ class ModernglRenderer:
         self._program["Texture"].value = 0
         self._vertices = ctx.buffer(reserve=64 * 1024, dynamic=True)
         self._indices = ctx.buffer(reserve=16 * 1024, dynamic=True)
-        self._make_vertex_array()
-
-    def _make_vertex_array(self) -> None:
         pos, uv, col = (imgui.VERTEX_BUFFER_POS_OFFSET, imgui.VERTEX_BUFFER_UV_OFFSET,
                         imgui.VERTEX_BUFFER_COL_OFFSET)
         assert (pos, uv, col, imgui.VERTEX_SIZE) == (0, 8, 16, 20), "ImDrawVert changed"
-        self._vao = self.ctx.vertex_array(
+        self._vao = ctx.vertex_array(
             self._program, [(self._vertices, "2f 2f 4f1", "Position", "UV", "Color")],
             index_buffer=self._indices, index_element_size=imgui.INDEX_SIZE)
 

@@ -89,7 +89,8 @@ class GLBackend(Backend):
         self._present = None   # a colour-only framebuffer to copy from, made on first use
         self._circles = None   # the unit great circles every bounding sphere is drawn with
         self._instances = InstanceBuffers(self.ctx)
-        self._last_frame, self._ids_drawn = None, False  # the frame read_ids draws again
+        # the frame read_ids draws again, with how its keyed lines were drawn ("cached"...)
+        self._last_frame, self._last_keyed_as, self._ids_drawn = None, "", False
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -163,12 +164,15 @@ class GLBackend(Backend):
         with self.ctx:  # make this context current (a window may have its own), then restore
             self.depth_mode.begin()
             try:
-                self._draw(frame, self.fbo)
+                keyed_as = self._draw(frame, self.fbo)
             finally:
                 self.depth_mode.end()
-        self._last_frame, self._ids_drawn = frame, False
+        self._last_frame, self._last_keyed_as, self._ids_drawn = frame, keyed_as, False
 
-    def _draw(self, frame: FrameData, target) -> None:
+    def _draw(self, frame: FrameData, target, keyed_as: str | None = None) -> str:
+        """Draw ``frame`` into ``target``; returns how its keyed lines were drawn (the line
+        cache's answer), which ``keyed_as`` gives instead when the same frame is drawn again:
+        the cache then holds its pixels already."""
         import moderngl
 
         ctx = self.ctx
@@ -181,7 +185,8 @@ class GLBackend(Backend):
                                       self.depth_mode)
         keyed = [lines for lines in frame.overlays if lines.key is not None]
         keyed_paths = [draw for draw in frame.paths if draw.key is not None]
-        cached = self._overlays.draw_keyed(keyed, keyed_paths, frame)
+        cached = (keyed_as if keyed_as is not None
+                  else self._overlays.draw_keyed(keyed, keyed_paths, frame))
         target.use()
         target.clear(*frame.clear_color, 1.0, depth=self.depth_mode.clear)
         ctx.viewport = (0, 0, self.width, self.height)
@@ -239,6 +244,7 @@ class GLBackend(Backend):
                 self._overlays.draw_path(draw, frame)
         if len(frame.bounds):
             self._draw_bounds(frame)
+        return cached
 
     def _draw_bounds(self, frame) -> None:
         """Every bounding sphere in one instanced draw of the same three unit circles."""
@@ -287,13 +293,11 @@ class GLBackend(Backend):
         cost, not every frame's; the same frame gives the same colour)."""
         with self.ctx:
             if not self._ids_drawn and self._last_frame is not None:
-                moved = self._overlays._moved  # the line cache's view of the frames drawn
                 self.depth_mode.begin()
                 try:
-                    self._draw(self._last_frame, self.fbo_ids)
+                    self._draw(self._last_frame, self.fbo_ids, self._last_keyed_as)
                 finally:
                     self.depth_mode.end()
-                    self._overlays._moved = moved  # the same frame again is no still camera
                 self._ids_drawn = True
             data = self._ids.read()
         raw = np.frombuffer(data, dtype=np.uint32).reshape(self.height, self.width)
@@ -308,8 +312,8 @@ class GLBackend(Backend):
             self.ctx.copy_framebuffer(framebuffer, self._present)
 
     def close(self) -> None:
-        self._last_frame = None
         """Free this backend's GL objects; the context too unless it was lent (a window's)."""
+        self._last_frame = None
         if self._own_context:
             gl_context.release_context(self.ctx)
             return
