@@ -219,11 +219,11 @@ def test_paths_are_uploaded_once_and_only_per_chunk_data_is_per_frame(orbits, gl
     target = backend_for(scene, "gl", 320, 240)
     target.draw(frames[0])
     strips = target._overlays.paths
-    buffers = {k: v[0].glo for k, v in strips._levels.items()}
+    buffers = {k: v.glo for k, v in strips._levels.items()}
     assert buffers  # the levels drawn were uploaded
     for f in frames[1:]:
         target.draw(f)
-    assert {k: v[0].glo for k, v in strips._levels.items() if k in buffers} == buffers
+    assert {k: v.glo for k, v in strips._levels.items() if k in buffers} == buffers
 
 
 def test_lod_paths_look_like_full_detail_and_gl_like_soft(orbits, gl):
@@ -242,7 +242,7 @@ def test_lod_paths_look_like_full_detail_and_gl_like_soft(orbits, gl):
     assert white > 500  # the paths are there
 
 
-def test_without_indirect_draws_the_cpu_fallback_draws_the_same(orbits, gl):
+def test_without_compute_shaders_the_cpu_fallback_draws_the_same(orbits, gl):
     scene = load_scene(orbits)
     scene.aspect = 320 / 240
     scene.update(2.0)
@@ -250,16 +250,73 @@ def test_without_indirect_draws_the_cpu_fallback_draws_the_same(orbits, gl):
     target = backend_for(scene, "gl", 320, 240)
     target.draw(frame)
     direct = target.read_color()
-    strips = target._overlays.paths
-    strips.indirect = False
+    raster = target._overlays.paths
+    raster.available = False
     try:
         target._overlays._state = None
         target.draw(frame)
         fallback = target.read_color()
     finally:
-        strips.indirect = True
+        raster.available = True
     assert mae(direct, fallback) <= 0.05
     assert (direct > 200).all(axis=2).sum() > 500
+
+
+def _path_views(scene, n: int):
+    """``n`` frames of ``scene`` with the camera turning: the paths drawn straight into each
+    frame (a moving view), at 320x240."""
+    from engine.bench import _orbit
+
+    scene.aspect = 320 / 240
+    for k in range(n):
+        _orbit(scene.camera, 7.0)
+        scene.update(1.0 + 0.1 * k)
+        yield build_frame(scene, 320, 240, RenderOptions(axes=False))
+
+
+def test_gl_paths_light_the_soft_backends_pixels_and_leave_their_depth(orbits, gl,
+                                                                        monkeypatch):
+    """The compute passes step chords with the soft backend's line rule: the same pixels,
+    moving camera or still (the cached target, used here for the scene's few segments), and
+    read_depth has the paths' depth in it as the soft backend's buffer does.  Once the view
+    stays, the cache is used again (it used to stay off for good after the first move)."""
+    from engine.backends.gl import overlay
+
+    monkeypatch.setattr(overlay, "CACHE_SEGMENTS", 0)
+    scene = load_scene(orbits)
+    target, soft = backend_for(scene, "gl", 320, 240), backend_for(scene, "soft", 320, 240)
+    frames = list(_path_views(scene, 3))
+    drawn_as = []
+    for frame in frames + [frames[-1]] * 2:  # then a still view: drawn, then composited
+        target.draw(frame)
+        soft.draw(frame)
+        drawn_as.append(target._last_keyed_as)
+        image, reference = target.read_color(), soft.read_color()
+        lit, lit_soft = (image > 200).all(axis=2), (reference > 200).all(axis=2)
+        assert lit.sum() > 500
+        assert (lit != lit_soft).sum() <= 2  # float32 against float64 at a tie, at most
+        depth, depth_soft = target.read_depth(), soft.read_depth()
+        on_paths = lit & lit_soft
+        assert np.abs(depth[on_paths] - depth_soft[on_paths]).max() < 1e-5
+    assert drawn_as == ["direct"] * 3 + ["cached"] * 2
+
+
+def test_gl_paths_with_standard_depth(orbits, gl, monkeypatch):
+    """Without glClipControl the passes clip to GL's [-w, w] depth range and test against its
+    depth: the same picture and read-back depth as reversed Z."""
+    from engine.backends.gl import depth as gl_depth
+
+    scene = load_scene(orbits)
+    frame = next(_path_views(scene, 1))
+    reversed_z = backend_for(scene, "gl", 320, 240)
+    reversed_z.draw(frame)
+    monkeypatch.setattr(gl_depth, "convention", lambda ctx: gl_depth.Standard())
+    standard = backend_for(load_scene(orbits), "gl", 320, 240)  # not the scene's kept one
+    assert standard.depth_mode.__class__ is gl_depth.Standard
+    standard.draw(frame)
+    assert mae(standard.read_color(), reversed_z.read_color()) <= 0.05
+    lit = (reversed_z.read_color() > 200).all(axis=2)
+    assert np.abs(standard.read_depth()[lit] - reversed_z.read_depth()[lit]).max() < 1e-3
 
 
 @pytest.mark.skipif(not SOLAR.exists(), reason="needs ../shared (the seed project's solar system)")

@@ -14,8 +14,8 @@ import numpy as np
 
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
 from engine.core.normals import directions
-from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres, stretch,
-                               strip_frames)
+from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres,
+                               spatial_order, stretch, strip_frames)
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import static_step_matrix
 
@@ -89,6 +89,8 @@ class _PathOverlay:
         if self._frames is None:
             self._frames = self._strip_frames(arrays, np.arange(len(self.rows)))
             self._scale = stretch(self._frames)
+            # drawn in world order, not loop by loop (spatial_order)
+            self.static = self.static[spatial_order(self._spheres(self.static).centre)]
             self._static_spheres = self._spheres(self.static)
         camera = (view.tobytes(), projection.tobytes(), eye.tobytes(), height, lod)
         if camera != self._camera:

@@ -91,6 +91,8 @@ class GLBackend(Backend):
         self._instances = InstanceBuffers(self.ctx)
         # the frame read_ids draws again, with how its keyed lines were drawn ("cached"...)
         self._last_frame, self._last_keyed_as, self._ids_drawn = None, "", False
+        self._depth_of = []        # the last frame's path draws whose depth is not in _depth
+        self._path_depth = None    # an r32ui image their depth is gathered in (read_depth)
 
     def upload(self, meshes, textures) -> None:
         with self.ctx:
@@ -232,18 +234,20 @@ class GLBackend(Backend):
         if cached == "cached":
             self._overlays.composite(self.fbo)
         unkeyed = [lines for lines in frame.overlays if lines.key is None]
-        moving = [draw for draw in frame.paths if draw.key is None]
-        if unkeyed or moving or cached == "direct":
+        paths = [draw for draw in frame.paths if draw.key is None or cached == "direct"]
+        if unkeyed or cached == "direct":
             self.fbo.use()
             ctx.disable(moderngl.CULL_FACE)
             if cached == "direct":
-                self._overlays.draw_direct(keyed, keyed_paths, frame)
+                self._overlays.draw_direct(keyed, frame)
             for lines in unkeyed:
                 self._overlays.draw_unkeyed(lines, frame)
-            for draw in moving:
-                self._overlays.draw_path(draw, frame)
         if len(frame.bounds):
             self._draw_bounds(frame)
+        # paths last: they leave the depth buffer as it is (gl/paths.py), which nothing drawn
+        # after them could then test against; read_depth adds their depth
+        self._depth_of = paths if self._overlays.draw_paths(paths, frame, self.fbo, self._color,
+                                                            self._depth) else []
         return cached
 
     def _draw_bounds(self, frame) -> None:
@@ -285,8 +289,25 @@ class GLBackend(Backend):
     def read_depth(self) -> np.ndarray:
         with self.ctx:
             data = self._depth.read()
-        raw = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
+            raw = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
+            if self._depth_of and self._last_frame is not None:  # the paths' own, as lines'
+                raw = self._with_path_depth(raw)
         return np.ascontiguousarray(self.depth_mode.to_reversed(raw[::-1]), dtype=np.float32)
+
+    def _with_path_depth(self, depth: np.ndarray) -> np.ndarray:
+        """``depth`` with the last frame's directly drawn paths' depth where they are nearer:
+        what the buffer would hold had they been drawn as lines."""
+        from engine.backends.gl.paths import empty_depth
+
+        raster = self._overlays.paths
+        if self._path_depth is None:
+            self._path_depth = self.ctx.texture((self.width, self.height), 1, dtype="u4")
+        empty = empty_depth(raster.reversed)
+        self._path_depth.write(np.full(self.width * self.height, empty, np.uint32).tobytes())
+        raster.depth(self._depth_of, self._last_frame, self.depth_mode.matrix, self._path_depth)
+        paths = np.frombuffer(self._path_depth.read(), np.uint32).view(np.float32)
+        nearer = np.maximum if raster.reversed else np.minimum
+        return nearer(depth, paths.reshape(self.height, self.width))
 
     def read_ids(self) -> np.ndarray:
         """The last frame's entity ids: that frame drawn again with its id target (a click's
@@ -322,7 +343,7 @@ class GLBackend(Backend):
             if self._overlays is not None:
                 self._overlays.release()
             for obj in (self.fbo, self.fbo_ids, self._present, self._circles, self._color,
-                        self._ids, self._depth, *self._programs.values(), *self.textures):
+                        self._ids, self._depth, self._path_depth, *self._programs.values(), *self.textures):
                 if obj is not None:
                     obj.release()
             for vbo, ibo, _ in filter(None, self.meshes):

@@ -4,17 +4,19 @@ pixels stay drawn while the view stays.
 A Lines or PathDraw with a ``key`` promises unchanged segments (FrameData docs).  Line sets are
 uploaded once, relative to their anchor (Lines.anchor, as the soft backend transforms them; a
 set the camera is too close to for that is uploaded camera-relative for each redraw instead);
-keyed sets and path draws are drawn into a private colour + depth target; while the view,
-projection, camera position, viewport and path levels stay the same, that target is reused.  After the triangles, one full-screen pass writes the target's pixels whose
-depth passes the frame's depth test (as the lines themselves would, ties included, since
-they were rasterized with the same transform) -- the picture of drawing the segments again, for
-the price of a screen of texel fetches.  When the view changed in the frame before as well (a
-camera in motion), or the keyed sets are light (CACHE_SEGMENTS), they are drawn straight into
-the frame instead: a target redrawn every frame, or a screen of fragments for a few segments,
-would cost more than it saves.
+keyed sets and path draws are drawn into a private colour + depth target (the paths' depth in an
+image of its own, gl/paths.py); while the view, projection, camera position, viewport and path
+levels stay the same, that target is reused.  After the triangles, one full-screen pass writes
+the target's pixels whose depth passes the frame's depth test (as the lines themselves would,
+ties included, since they were rasterized with the same transform) -- the picture of drawing
+the segments again, for the price of a screen of texel fetches.  The target is drawn once a view
+has stayed for a second frame; a view that is new (a camera in motion, a single render), or keyed
+sets that are light (CACHE_SEGMENTS), are drawn straight into the frame instead: a target
+redrawn every frame, or a screen of fragments for a few segments, would cost more than it
+saves.
 
 Lines without a key are uploaded and drawn each frame, after the triangles; path draws go
-through PathStrips (gl/paths.py).
+through PathRaster (gl/paths.py), last in a frame.
 """
 
 from __future__ import annotations
@@ -36,10 +38,12 @@ COMPOSITE_FRAGMENT = """
 #version 330
 uniform sampler2D line_color;
 uniform sampler2D line_depth;
+uniform usampler2D path_depth;  // float bits (gl/paths.py)
 layout(location = 0) out vec4 out_color;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    float d = texelFetch(line_depth, p, 0).r;
+    float d = %(nearer)s(texelFetch(line_depth, p, 0).r,
+                      uintBitsToFloat(texelFetch(path_depth, p, 0).r));
     if (%(empty)s) discard;  // no segment here
     gl_FragDepth = d;
     out_color = texelFetch(line_color, p, 0);
@@ -61,18 +65,23 @@ class LineSets:
     def __init__(self, ctx, width: int, height: int, program, depth):
         self.ctx, self.program, self.depth = ctx, program, depth  # depth: gl.depth convention
         self._composite = ctx.program(vertex_shader=COMPOSITE_VERTEX,
-                                      fragment_shader=COMPOSITE_FRAGMENT % {"empty": depth.empty})
+                                      fragment_shader=COMPOSITE_FRAGMENT % {
+                                          "empty": depth.empty,
+                                          "nearer": "max" if depth.clear == 0.0 else "min"})
         self._composite["line_color"].value = 0
         self._composite["line_depth"].value = 1
+        self._composite["path_depth"].value = 2
         self._quad = ctx.vertex_array(self._composite, [])
         self.width, self.height = width, height
         self._uploaded: dict = {}   # key -> (vbo, vao, origin)
-        self._target = None         # (framebuffer, colour, depth), made on first use
+        self._target = None         # (framebuffer, colour, depth, path depth), on first use
         self._state = None          # what the target's pixels were drawn for
-        self._moved = False         # the view changed in the frame before
-        from engine.backends.gl.paths import PathStrips
+        self._previous = None       # the state of the frame before (drawn either way)
+        from engine.backends.gl.paths import PathRaster, empty_depth
 
-        self.paths = PathStrips(ctx)
+        self.paths = PathRaster(ctx, depth)
+        self._empty_path_depth = np.full(width * height, empty_depth(self.paths.reversed),
+                                         np.uint32).tobytes()
 
     def _upload(self, lines, anchor):
         """Buffers of positions relative to ``anchor`` and of colours, their vertex array."""
@@ -98,7 +107,7 @@ class LineSets:
         import moderngl
 
         if not keyed and not keyed_paths:
-            self._moved = False
+            self._previous = None
             return ""
         clear = tuple(frame.clear_color)
         state = (tuple(lines.key for lines in keyed),
@@ -106,34 +115,39 @@ class LineSets:
                  frame.view.tobytes(), frame.projection.tobytes(),
                  frame.camera_position.tobytes(), clear)
         if state == self._state:
-            self._moved = False
             return "cached"
+        still = state == self._previous  # this view was the frame before's too
+        self._previous = state
         keys = set(state[0])
         for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
             self._free(*self._uploaded.pop(key))
-        if self._moved or _segments(keyed, keyed_paths) < CACHE_SEGMENTS:
+        if not still or _segments(keyed, keyed_paths) < CACHE_SEGMENTS:
             self._state = None  # the target no longer holds this view
             return "direct"
-        self._moved = True
         if self._target is None:
             colour = self.ctx.texture((self.width, self.height), 4)
             depth = self.ctx.depth_texture((self.width, self.height))
             self.depth.prepare(depth, self.width, self.height)
             depth.compare_func = ""  # read as values, not as a shadow comparison
-            self._target = (self.ctx.framebuffer([colour], depth), colour, depth)
-        fbo = self._target[0]
+            path_depth = self.ctx.texture((self.width, self.height), 1, dtype="u4")
+            path_depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._target = (self.ctx.framebuffer([colour], depth), colour, depth, path_depth)
+        fbo, colour, depth, path_depth = self._target
         fbo.use()
         self.ctx.viewport = (0, 0, self.width, self.height)
         fbo.clear(*clear, 1.0, depth=self.depth.clear)
+        path_depth.write(self._empty_path_depth)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = self.depth.func
-        self.draw_direct(keyed, keyed_paths, frame)
+        self.draw_direct(keyed, frame)
+        if self.draw_paths(keyed_paths, frame, fbo, colour, depth):
+            self.paths.depth(keyed_paths, frame, self.depth.matrix, path_depth)
         self._state = state
         return "cached"
 
-    def draw_direct(self, keyed, paths, frame) -> None:
-        """Keyed line sets (kept uploaded) and path draws into the bound framebuffer."""
+    def draw_direct(self, keyed, frame) -> None:
+        """Keyed line sets (kept uploaded) into the bound framebuffer."""
         for lines in keyed:
             anchor, own = lines.anchor(frame.camera_position)
             if not own:  # the camera is close: camera-relative, for this redraw only
@@ -143,16 +157,21 @@ class LineSets:
                 self._uploaded[lines.key] = self._upload(lines, anchor)
             _, vao, anchor = self._uploaded[lines.key]
             self._render(vao, frame, anchor)
-        for draw in paths:
-            self.draw_path(draw, frame)
 
-    def draw_path(self, draw, frame) -> None:
-        if not self.paths.render(draw, frame, self.depth.matrix):  # no indirect draws here
+    def draw_paths(self, draws, frame, fbo, color, depth) -> bool:
+        """Path draws into ``fbo`` (its ``color`` and ``depth`` textures), depth-tested
+        against what it holds: by the compute passes (True), or without compute shaders as
+        world segments drawn as lines (False: the segments' depth went into ``depth``)."""
+        if self.paths.render(draws, frame, self.depth.matrix, color, depth):
+            return True
+        for draw in draws:
             start, end = draw.world_segments()
             pts = np.empty((2 * len(start), 3))
             pts[0::2], pts[1::2] = start, end
-            color = np.broadcast_to(np.asarray(draw.paths.color), (len(start), 3))
-            self.draw_unkeyed(Lines(pts, color), frame)
+            colors = np.broadcast_to(np.asarray(draw.paths.color), (len(start), 3))
+            fbo.use()
+            self.draw_unkeyed(Lines(pts, colors), frame)
+        return False
 
     def composite(self, fbo) -> None:
         """Into ``fbo`` (colour + depth, depth test on): the cached segments' pixels."""
@@ -163,6 +182,7 @@ class LineSets:
         self.ctx.disable(moderngl.CULL_FACE)
         self._target[1].use(0)
         self._target[2].use(1)
+        self._target[3].use(2)
         self._quad.render(moderngl.TRIANGLES, vertices=3)
 
     def draw_unkeyed(self, lines, frame) -> None:

@@ -1,15 +1,31 @@
-"""Path chunks on the GL backend: each level's strips uploaded once, drawn with one indirect call.
+"""Path chunks on the GL backend: each level's strips uploaded once, rasterized by compute
+shaders.
 
 A PathDraw (engine.core.paths) names chunks, a level for each and one world-from-strip matrix per
 loop.  Per frame only O(loops + chunks) crosses to the driver: the loops' clip-from-strip
-matrices (float32, the camera taken out in float64 first) and one DrawArraysIndirect command per
-drawn chunk, whose base instance picks its loop's matrix (a per-instance attribute).  One
-``glMultiDrawArraysIndirect`` of line strips per level drawn.  Without GL 4.3 (indirect draws
-with a base instance) the chunks are transformed on the CPU and drawn as plain segments.
+matrices (float32, the camera taken out in float64 first) and one (first, count, loop) record
+per drawn chunk.  One compute dispatch per level drawn: an invocation per chunk transforms its
+strip, clips each chord and steps its pixels with the soft backend's line rule (kernels.lines:
+Liang-Barsky clip, one pixel per column or row whose centre the chord spans), tests them against
+the frame's depth texture and stores the path colour.
 
-moderngl (5.x) reads indirect commands with a 20-byte stride whether or not there is an index
-buffer, so each DrawArraysIndirectCommand (count, instances, first, base instance) is followed
-by one unused word.
+Why not GL lines: a path is a long one-pixel line, and a rasterizer built for triangles (Mesa's
+llvmpipe: fragments in 4x4 blocks, a bin per 64x64 tile) spends on each line pixel what a block
+of a triangle costs -- the solar system's 4 M line pixels took 110 ms a frame, stepped here
+about 30 ms.  Neighbouring invocations run as the lanes of one SIMD unit, so the chunks should
+come near each other (engine.ecs.frame orders them so): neighbouring lanes then step similar
+chords over the same cache lines.  (Cutting chords into equal pieces for a second pass, to keep
+every lane equally busy, was slower: the pieces' writes and reads cost more than the idle lanes.)
+It is also one rule on both backends: gl and soft light the same pixels.
+
+Every path of a set has one colour, so which fragment wins a pixel does not matter and the
+colour needs no ordering or atomics; the frame's depth buffer does not get the paths' depth
+(nothing later in a frame tests against it: the backend draws paths last).  :meth:`depth` gives
+that depth when it is asked for (read_depth, a cached target): the same pass keeping the nearest
+depth per pixel with an atomic.
+
+Without compute shaders (OpenGL before 4.3) ``render`` answers False and the caller draws the
+chunks' world segments as plain lines.
 """
 
 from __future__ import annotations
@@ -18,85 +34,203 @@ import numpy as np
 
 from engine.core.frame import paths_clip_matrices
 
-PATH_VERTEX = """
-#version 330
-in vec3 in_position;                    // relative to the loop's centre (PathLevels.points)
-in vec4 c0; in vec4 c1; in vec4 c2; in vec4 c3;  // per loop: clip-from-strip, by columns
-void main() { gl_Position = mat4(c0, c1, c2, c3) * vec4(in_position, 1.0); }
+PATH_COMPUTE = """
+#version 430
+#define REVERSED %(reversed)d
+#define DEPTH_OUT %(depth_out)d
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Points { float points[]; };  // xyz, loop-relative
+layout(std430, binding = 1) readonly buffer Clip { mat4 clip[]; };       // per loop
+layout(std430, binding = 2) readonly buffer Chunks { uvec4 chunks[]; };  // first, count, loop
+uniform ivec2 size;
+uniform uint chunk_count;
+#if DEPTH_OUT
+layout(r32ui, binding = 0) uniform uimage2D path_depth;
+#else
+layout(rgba8, binding = 0) uniform writeonly image2D color_image;
+uniform sampler2D scene_depth;
+uniform vec4 color;
+#endif
+
+vec3 to_screen(vec4 q) {  // x right, y down (the soft backend's rows), window depth
+    float inv_w = 1.0 / max(q.w, 1e-30);
+#if REVERSED
+    float z = q.z * inv_w;
+#else
+    float z = 0.5 * q.z * inv_w + 0.5;
+#endif
+    return vec3((q.x * inv_w + 1.0) * 0.5 * float(size.x),
+                (1.0 - q.y * inv_w) * 0.5 * float(size.y), z);
+}
+
+void chord(vec4 p0, vec4 p1) {
+    vec4 d = p1 - p0;
+    float t0 = 0.0, t1 = 1.0;
+    for (int axis = 0; axis < 3; ++axis) {  // Liang-Barsky: w +- x, w +- y, z's two planes
+        for (int side = 0; side < 2; ++side) {
+            float sign = side == 0 ? 1.0 : -1.0;
+#if REVERSED
+            bool with_w = axis < 2 || side == 1;  // z >= 0, w - z >= 0
+#else
+            bool with_w = true;                   // w + z >= 0, w - z >= 0
+#endif
+            float f0 = (with_w ? p0.w : 0.0) + sign * p0[axis];
+            float df = (with_w ? d.w : 0.0) + sign * d[axis];
+            if (df > 0.0) t0 = max(t0, -f0 / df);
+            else if (df < 0.0) t1 = min(t1, -f0 / df);
+            else if (f0 < 0.0) t1 = -1.0;  // parallel and outside
+        }
+    }
+    if (!(t0 <= t1)) return;
+    vec3 a = to_screen(p0 + t0 * d), b = to_screen(p0 + t1 * d);
+    bool x_major = abs(b.x - a.x) >= abs(b.y - a.y);
+    float am = x_major ? a.x : a.y, bm = x_major ? b.x : b.y, an = x_major ? a.y : a.x;
+    float span = bm - am, dn = (x_major ? b.y : b.x) - an;
+    float first = max(ceil(min(am, bm) - 0.5), 0.0);  // centres k + 0.5 in [start, end)
+    float last = min(ceil(max(am, bm) - 0.5) - 1.0, float(x_major ? size.x : size.y) - 1.0);
+    float inv = span != 0.0 ? 1.0 / span : 1.0;
+    float t_first = (first + 0.5 - am) * inv, dz = b.z - a.z;
+    int count = int(last - first) + 1, start = int(first), bound = x_major ? size.y : size.x;
+    for (int i = 0; i < count; ++i) {
+        float t = clamp(t_first + float(i) * inv, 0.0, 1.0);
+        float minor = an + t * dn;
+        int m = x_major ? int(floor(minor)) : int(ceil(minor)) - 1;
+        float z = a.z + dz * t;
+        if (m < 0 || m >= bound || z < 0.0 || z > 1.0) continue;
+        ivec2 p = x_major ? ivec2(start + i, m) : ivec2(m, start + i);
+        p.y = size.y - 1 - p.y;  // GL's rows go up
+#if DEPTH_OUT
+  #if REVERSED
+        imageAtomicMax(path_depth, p, floatBitsToUint(z));
+  #else
+        imageAtomicMin(path_depth, p, floatBitsToUint(z));
+  #endif
+#else
+  #if REVERSED
+        if (z >= texelFetch(scene_depth, p, 0).r)
+  #else
+        if (z <= texelFetch(scene_depth, p, 0).r)
+  #endif
+            imageStore(color_image, p, color);
+#endif
+    }
+}
+
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= chunk_count) return;
+    uvec4 c = chunks[i];
+    mat4 m = clip[c.z];
+    uint q = 3u * c.x;
+    vec4 before = m * vec4(points[q], points[q + 1u], points[q + 2u], 1.0);
+    for (uint k = 1u; k < c.y; ++k) {
+        q += 3u;
+        vec4 after = m * vec4(points[q], points[q + 1u], points[q + 2u], 1.0);
+        chord(before, after);
+        before = after;
+    }
+}
 """
 
-PATH_FRAGMENT = """
-#version 330
-uniform vec3 color;
-layout(location = 0) out vec4 out_color;
-void main() { out_color = vec4(color, 1.0); }
-"""
-
-#: words per indirect command as moderngl reads them (see the module docstring)
-_COMMAND_WORDS = 5
+#: invocations per work group (the shaders' local_size_x)
+_GROUP = 64
 
 
-class PathStrips:
-    def __init__(self, ctx):
-        self.ctx = ctx
-        self.indirect = ctx.version_code >= 430
-        self._program = ctx.program(vertex_shader=PATH_VERTEX, fragment_shader=PATH_FRAGMENT)
-        self._paths = None      # the PathLevels uploaded
-        self._levels: dict = {}  # level -> (vertex buffer, vertex array)
-        self._matrices = None    # per-loop instance buffer, rewritten each draw
+def empty_depth(reversed_z: bool) -> int:
+    """The path-depth image's 'no path here' word: depth 0 (reversed Z) or 1.0's bits."""
+    return 0 if reversed_z else int(np.float32(1.0).view(np.uint32))
+
+
+class PathRaster:
+    """The compute passes (colour, and depth on request) for one context and depth
+    convention, and the buffers they keep: each level's points, the loops' matrices."""
+
+    def __init__(self, ctx, depth):
+        self.ctx, self.depth_convention = ctx, depth
+        self.available = ctx.version_code >= 430
+        self._programs: dict = {}
+        self._paths = None       # the PathLevels uploaded
+        self._levels: dict = {}  # level -> its points' storage buffer
+        self._matrices = None    # per-loop clip matrices, rewritten each draw
+
+    @property
+    def reversed(self) -> bool:
+        return self.depth_convention.clear == 0.0
+
+    def _program(self, depth_out: bool):
+        if depth_out not in self._programs:
+            self._programs[depth_out] = self.ctx.compute_shader(
+                PATH_COMPUTE % {"reversed": int(self.reversed), "depth_out": int(depth_out)})
+        return self._programs[depth_out]
 
     def _use(self, paths) -> None:
-        """Forget another set's buffers; make this one's instance buffer."""
+        """Forget another set's buffers; make this one's matrix buffer."""
         if self._paths is paths:
             return
         self.release_buffers()
         self._paths = paths
-        size = max(len(paths.loop_centre), 1) * 64
-        self._matrices = self.ctx.buffer(reserve=size, dynamic=True)
+        self._matrices = self.ctx.buffer(reserve=max(len(paths.loop_centre), 1) * 64)
 
     def _level(self, level: int):
         if level not in self._levels:
             points = self._paths.points(level).astype(np.float32)
-            vbo = self.ctx.buffer(points.tobytes())
-            vao = self.ctx.vertex_array(self._program, [
-                (vbo, "3f", "in_position"),
-                (self._matrices, "4f 4f 4f 4f/i", "c0", "c1", "c2", "c3")])
-            self._levels[level] = (vbo, vao)
-        return self._levels[level][1]
+            self._levels[level] = self.ctx.buffer(points.tobytes() or bytes(12))
+        return self._levels[level]
 
-    def render(self, draw, frame, remap) -> bool:
-        """Draw ``draw`` into the bound framebuffer; False when this GL cannot (no indirect
-        draws), and the caller draws its world segments instead."""
-        import moderngl
+    def _passes(self, draws, frame, remap, program, size) -> None:
+        """Run ``program`` over ``draws``: their buffers bound, one dispatch per level."""
+        program["size"].value = size
+        for draw in draws:
+            if not len(draw):
+                continue
+            self._use(draw.paths)
+            clip = paths_clip_matrices(frame, draw.frames, remap)       # (m, 4, 4) float32
+            data = np.ascontiguousarray(clip.transpose(0, 2, 1))         # column-major
+            if data.nbytes > self._matrices.size:
+                self._matrices.orphan(data.nbytes)
+            self._matrices.write(data.tobytes())
+            self._matrices.bind_to_storage_buffer(1)
+            for level in np.unique(draw.level).tolist():
+                sel = np.flatnonzero(draw.level == level)
+                chunks = draw.which[sel]
+                records = np.zeros((len(sel), 4), np.uint32)
+                records[:, 0] = draw.paths.first[chunks, level]
+                records[:, 1] = draw.paths.count[chunks, level]
+                records[:, 2] = draw.frame_of[sel]
+                buffer = self.ctx.buffer(records.tobytes())
+                self._level(level).bind_to_storage_buffer(0)
+                buffer.bind_to_storage_buffer(2)
+                program["chunk_count"].value = len(sel)
+                program.run(-(-len(sel) // _GROUP))
+                buffer.release()
+        self.ctx.memory_barrier()
 
-        if not self.indirect:
+    def render(self, draws, frame, remap, color, depth) -> bool:
+        """Draw ``draws``' pixels into the texture ``color`` where they pass the depth test
+        against the depth texture ``depth``; False when this GL has no compute shaders (the
+        caller draws world segments instead)."""
+        if not self.available:
             return False
-        if not len(draw):
-            return True
-        self._use(draw.paths)
-        clip = paths_clip_matrices(frame, draw.frames, remap)       # (m, 4, 4) float32
-        data = np.ascontiguousarray(clip.transpose(0, 2, 1))         # column-major
-        if data.nbytes > self._matrices.size:
-            self._matrices.orphan(data.nbytes)
-        self._matrices.write(data.tobytes())
-        self._program["color"].value = tuple(float(c) for c in draw.paths.color)
-        for level in np.unique(draw.level).tolist():
-            sel = np.flatnonzero(draw.level == level)
-            chunks = draw.which[sel]
-            commands = np.zeros((len(sel), _COMMAND_WORDS), np.uint32)
-            commands[:, 0] = draw.paths.count[chunks, level]
-            commands[:, 1] = 1
-            commands[:, 2] = draw.paths.first[chunks, level]
-            commands[:, 3] = draw.frame_of[sel]
-            buffer = self.ctx.buffer(commands.tobytes())
-            self._level(level).render_indirect(buffer, moderngl.LINE_STRIP, count=len(sel))
-            buffer.release()
+        if any(len(d) for d in draws):
+            program = self._program(False)
+            depth.compare_func = ""  # read as values
+            depth.use(0)
+            program["scene_depth"].value = 0
+            program["color"].value = (*(float(c) for c in draws[0].paths.color), 1.0)
+            color.bind_to_image(0, read=False, write=True)
+            self._passes(draws, frame, remap, program, color.size)
         return True
 
+    def depth(self, draws, frame, remap, image) -> None:
+        """Keep in ``image`` (an r32ui texture holding float bits, :func:`empty_depth` where no
+        path was) the nearest depth of ``draws``' pixels: the depth GL lines would have left."""
+        if any(len(d) for d in draws):
+            image.bind_to_image(0, read=True, write=True)
+            self._passes(draws, frame, remap, self._program(True), image.size)
+
     def release_buffers(self) -> None:
-        for vbo, vao in self._levels.values():
-            vao.release()
-            vbo.release()
+        for buffer in self._levels.values():
+            buffer.release()
         self._levels.clear()
         if self._matrices is not None:
             self._matrices.release()
@@ -105,4 +239,6 @@ class PathStrips:
 
     def release(self) -> None:
         self.release_buffers()
-        self._program.release()
+        for program in self._programs.values():
+            program.release()
+        self._programs.clear()
