@@ -205,8 +205,11 @@ def _alive(pid: int) -> bool:
     return fields is not None and fields[0] != "Z"
 
 
-_FROZEN_AT_EXIT = ("import atexit, gc, sys\n"
-                   "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0))\n"
+_FROZEN_AT_EXIT = ("import atexit, sys\n"
+                   "import engine.core.memory as memory\n"
+                   "skip, called = memory.skip_final_collection, []\n"
+                   "memory.skip_final_collection = lambda: (called.append(1), skip())\n"
+                   "atexit.register(lambda: print('frozen', bool(called)))\n"
                    "from engine.cli import entry, main\n"
                    "from engine.render.farm import preload\n"
                    "{call}\n")

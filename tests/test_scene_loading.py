@@ -197,3 +197,47 @@ def test_lights_come_in_file_order(tmp_path):
     assert [light.kind for light in scene.lights()] == kinds
     assert [light.position[0] for light in scene.lights() if light.kind != "directional"] == \
         [0, 1, 3, 4]
+
+
+def test_loading_runs_no_garbage_collection_and_restores_the_collector(tmp_path):
+    """Loading makes hundreds of thousands of objects that stay; the cyclic collector set off
+    by those allocations walked them again and again (0.15 s of the solar system's first
+    frame).  It is paused while a scene loads, left as it was found, and paused even when
+    loading fails."""
+    import gc
+
+    from engine.core.memory import collector_paused
+
+    folder = tmp_path
+    write_3d(folder / "ball.3d", default_registry().get("sphere")(radius=1, slices=8, stacks=4))
+    groups = "".join(f'<group><transform><translate x="{i}" y="0" z="0"/></transform>'
+                     '<models><model file="ball.3d"/></models></group>' for i in range(3000))
+    (folder / "many.xml").write_text(f"<world>{groups}</world>")
+    scene_file, missing = folder / "many.xml", folder / "missing.xml"
+    runs = []
+
+    def count(phase, info):
+        if phase == "start":
+            runs.append(info["generation"])
+
+    gc.collect()  # allocation counts from zero
+    gc.callbacks.append(count)
+    try:
+        assert gc.isenabled()
+        load_scene(scene_file)
+        assert runs == [] and gc.isenabled()
+        with pytest.raises(FormatError):
+            load_scene(missing)
+        assert gc.isenabled()
+        gc.disable()
+        with collector_paused():
+            pass
+        assert not gc.isenabled()  # a collector the caller had off stays off
+        gc.enable()
+        from engine.ecs.scene import _load_scene
+
+        _load_scene(scene_file, None, False, None)  # the control: unpaused, it runs
+        assert runs
+    finally:
+        gc.enable()
+        gc.callbacks.remove(count)

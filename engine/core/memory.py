@@ -14,6 +14,7 @@ return memory to the system).
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import os
@@ -66,6 +67,29 @@ def retain_freed_memory() -> bool:
     ok = ok and mallopt(_M_TOP_PAD, 64 * 2**20)
     _done = bool(ok)
     return _done
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """No cyclic garbage collection inside, and what was made inside is left out of later
+    ones.  Loading a scene makes objects that live on (the solar system: 158 000 the collector
+    tracks, its descriptions and components), and the collector, set off by allocations alone,
+    walked them over and over: 350 collections, 0.15 s of the solar system's first frame.  On
+    the way out the objects are frozen (gc.freeze: out of every later collection's walk, as the
+    first collection after re-enabling would otherwise walk all of them at once, then again in
+    each older generation); reference counting still frees them, only a garbage cycle among
+    them would stay (the solar system's load leaves 335 objects so).  The collector is left
+    enabled or disabled as it was found."""
+    import gc
+
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        if was_enabled:
+            gc.enable()
 
 
 def skip_final_collection() -> None:

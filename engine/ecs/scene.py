@@ -21,7 +21,7 @@ from engine.core.bounds import merge_spheres
 from engine.core.camera import look_at, perspective
 from engine.core.console import KeptWarnings
 from engine.core.errors import FormatError
-from engine.core.memory import retain_freed_memory
+from engine.core.memory import collector_paused, retain_freed_memory
 from engine.ecs.arrays import GroupSpec, ModelSpec, SceneArrays
 from engine.ecs.build import Builder, camera_component
 from engine.ecs.cameras import player_placement
@@ -292,6 +292,11 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
         FormatError: the XML, an included file or a model file is broken or missing (the
             message names file:line:col).
     """
+    with collector_paused():
+        return _load_scene(path, assets, strict, backend)
+
+
+def _load_scene(path, assets, strict: bool, backend) -> Scene:
     from engine.io.scene_xml import read_scene
 
     desc = read_scene(path, strict=strict, assets=assets)
