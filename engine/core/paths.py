@@ -114,20 +114,34 @@ class PathLevels:
 
     def points(self, level: int) -> np.ndarray:
         """(V, 3) float64 the strips of every chunk at ``level``, relative to its loop's centre:
-        the chunk's samples, then the first sample after it (the next chunk's first)."""
+        the chunk's samples, then the first sample after it (the next chunk's first).  Each
+        vertex is evaluated where the strips want it (segment, local phase), the loop's
+        centre taken out of the segments' constant terms first: no samples are made and then
+        gathered."""
         if level not in self._points:
-            _, _, n, samples = self.curves.polyline(pieces=self.pieces[level])
-            per_chunk = self.count[:, level] - 1                   # chords of each chunk
-            start = np.cumsum(per_chunk) - per_chunk               # in the samples
-            # the sample after a chunk: the next chunk's first, or its loop's first at the end
-            loop_start = (np.cumsum(n) - n)[self.chunk_loop]
-            last = np.r_[self.chunk_loop[1:] != self.chunk_loop[:-1], True]
-            after = np.where(last, loop_start, start + per_chunk)
-            gather = (np.repeat(start, per_chunk + 1) + np.arange(int(per_chunk.sum()) + len(self))
-                      - np.repeat(self.first[:, level], per_chunk + 1))
-            gather[self.first[:, level] + per_chunk] = after
-            pts = samples[gather]
-            pts -= np.repeat(self.loop_centre[self.chunk_loop], per_chunk + 1, axis=0)
+            curves = self.curves
+            seg_loop, seg, coeff = curves._bends()[:3]
+            pieces = self.pieces[level]
+            n = len(pieces)
+            # the chunk's last segment adds the vertex after it: phase 0 of the next segment
+            # of its loop (the loop's first after its last)
+            closes = np.r_[self.seg_chunk[1:] != self.seg_chunk[:-1], True]
+            index = np.arange(n)
+            after = np.where(seg + 1 < curves.counts[seg_loop], index + 1,
+                             curves.offsets[seg_loop])
+            per = pieces + closes
+            owner = np.repeat(index, per)
+            k = np.arange(len(owner)) - np.repeat(np.cumsum(per) - per, per)
+            own_pieces = pieces[owner]
+            extra = k == own_pieces
+            owner[extra] = after[owner[extra]]
+            lt = (np.where(extra, 0, k) / own_pieces)[:, None]
+            constant = coeff[:, 3] - self.loop_centre[seg_loop]
+            pts = coeff[:, 0][owner] * lt  # Horner, one coefficient gathered at a time
+            for j in (1, 2):
+                pts += coeff[:, j][owner]
+                pts *= lt
+            pts += constant[owner]
             self._points[level] = pts
         return self._points[level]
 
