@@ -12,7 +12,7 @@ the frame's depth texture and stores the path colour.
 Why not GL lines: a path is a long one-pixel line, and a rasterizer built for triangles (Mesa's
 llvmpipe: fragments in 4x4 blocks, a bin per 64x64 tile) spends on each line pixel what a block
 of a triangle costs -- the solar system's 4 M line pixels took 110 ms a frame, stepped here
-about 30 ms.  Neighbouring invocations run as the lanes of one SIMD unit, so the chunks should
+30-60 ms.  Neighbouring invocations run as the lanes of one SIMD unit, so the chunks should
 come near each other (engine.ecs.frame orders them so): neighbouring lanes then step similar
 chords over the same cache lines.  (Cutting chords into equal pieces for a second pass, to keep
 every lane equally busy, was slower: the pieces' writes and reads cost more than the idle lanes.)
