@@ -347,3 +347,32 @@ def test_levels_are_sampled_one_per_frame_and_never_drawn_coarser_than_chosen():
         assert (drawn <= chosen).all()
     assert steps == len(set(chosen.tolist()) - {0})
     assert np.array_equal(paths.drawable(chosen), chosen)
+
+
+def test_gl_paths_split_dispatches_past_the_work_group_limit(tmp_path, gl, monkeypatch):
+    """GL guarantees 65535 work groups per dispatch: more chunks than that holds are drawn in
+    several dispatches (here with a limit of one group of 64 chunks), the same picture."""
+    from engine.backends.gl import paths as gl_paths
+
+    pts = lambda r: "".join(f'<point x="{x:.6f}" y="{y:.6f}" z="{z:.6f}"/>'  # noqa: E731
+                            for x, y, z in _circle(r, 16))
+    groups = "".join(f'<group><transform><translate time="9">{pts(2 + 0.4 * k)}</translate>'
+                     "</transform></group>" for k in range(40))
+    (tmp_path / "many.xml").write_text(
+        '<world><camera><position x="0" y="30" z="25"/><lookAt x="0" y="0" z="0"/></camera>'
+        f"{groups}</world>")
+    scene = load_scene(tmp_path / "many.xml")
+    frame = next(_path_views(scene, 1))
+    target = backend_for(scene, "gl", 320, 240)
+    target.draw(frame)
+    whole = target.read_color()
+    assert (whole > 200).all(axis=2).sum() > 2000
+    monkeypatch.setattr(gl_paths, "_DISPATCH_GROUPS", 1)
+    program = target._overlays.paths._program(False)
+    runs, run = [], program.run
+    monkeypatch.setattr(program, "run", lambda *a, **k: (runs.append(a), run(*a, **k))[1],
+                        raising=False)
+    target.draw(frame)
+    per_level = [int((d.level == k).sum()) for d in frame.paths for k in np.unique(d.level)]
+    assert max(per_level) > 64 and len(runs) == sum(-(-n // 64) for n in per_level)
+    assert np.array_equal(target.read_color(), whole)

@@ -43,7 +43,7 @@ layout(std430, binding = 0) readonly buffer Points { float points[]; };  // xyz,
 layout(std430, binding = 1) readonly buffer Clip { mat4 clip[]; };       // per loop
 layout(std430, binding = 2) readonly buffer Chunks { uvec4 chunks[]; };  // first, count, loop
 uniform ivec2 size;
-uniform uint chunk_count;
+uniform uint chunk_count, chunk_offset;  // this dispatch's records: [offset, count)
 #if DEPTH_OUT
 layout(r32ui, binding = 0) uniform uimage2D path_depth;
 #else
@@ -117,7 +117,7 @@ void chord(vec4 p0, vec4 p1) {
 }
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = chunk_offset + gl_GlobalInvocationID.x;
     if (i >= chunk_count) return;
     uvec4 c = chunks[i];
     mat4 m = clip[c.z];
@@ -134,6 +134,8 @@ void main() {
 
 #: invocations per work group (the shaders' local_size_x)
 _GROUP = 64
+#: work groups per dispatch at most (GL guarantees 65535 along x)
+_DISPATCH_GROUPS = 65535
 
 
 def empty_depth(reversed_z: bool) -> int:
@@ -201,7 +203,10 @@ class PathRaster:
                 self._level(level).bind_to_storage_buffer(0)
                 buffer.bind_to_storage_buffer(2)
                 program["chunk_count"].value = len(sel)
-                program.run(-(-len(sel) // _GROUP))
+                step = _DISPATCH_GROUPS * _GROUP
+                for offset in range(0, len(sel), step):
+                    program["chunk_offset"].value = offset
+                    program.run(-(-min(step, len(sel) - offset) // _GROUP))
                 buffer.release()
         self.ctx.memory_barrier()
 
