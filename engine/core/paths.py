@@ -257,29 +257,6 @@ def strip_frames(paths: PathLevels, loop_frames: np.ndarray, loops: np.ndarray) 
     return out
 
 
-def _spread_bits(q: np.ndarray) -> np.ndarray:
-    """The low 10 bits of ``q`` moved to every third bit (a Morton code's one axis)."""
-    x = q.astype(np.uint64) & 0x3FF
-    for shift, mask in ((16, 0x30000FF), (8, 0x300F00F), (4, 0x30C30C3), (2, 0x9249249)):
-        x = (x | (x << np.uint64(shift))) & np.uint64(mask)
-    return x
-
-
-def spatial_order(centres: np.ndarray) -> np.ndarray:
-    """The order of ``centres`` (n, 3) along a Z-order curve through their bounding box: chunks
-    near each other in the world come near each other in a draw (gl/paths.py: the lanes of a
-    SIMD unit then step similar chords over the same pixels; 25-30 % faster than loop by loop
-    on the solar system)."""
-    if not len(centres):
-        return np.zeros(0, np.int64)
-    lo, hi = centres.min(axis=0), centres.max(axis=0)
-    cells = (centres - lo) / np.maximum(hi - lo, 1e-300) * 1023.0
-    q = np.clip(np.nan_to_num(cells), 0, 1023).astype(np.int64)
-    code = _spread_bits(q[:, 0]) | _spread_bits(q[:, 1]) << np.uint64(1) | (
-        _spread_bits(q[:, 2]) << np.uint64(2))
-    return np.argsort(code, kind="stable")
-
-
 def stretch(frames: np.ndarray) -> np.ndarray:
     """(k,) the largest factor by which each matrix's linear part stretches a length (its
     spectral norm): world units per loop unit, for the bounding spheres and the errors."""

@@ -14,10 +14,11 @@ import numpy as np
 
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
 from engine.core.normals import directions
-from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres,
-                               spatial_order, stretch, strip_frames)
+from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres, stretch,
+                               strip_frames)
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import static_step_matrix
+from engine.core.zorder import spatial_order
 
 AXIS_LENGTH = 100_000.0
 CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white

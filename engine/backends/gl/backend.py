@@ -22,6 +22,7 @@ from engine.backends.gl.system import upload_levels
 from engine.core.depth import depth_projection
 from engine.core.errors import BackendError
 from engine.core.frame import BOUNDS_COLOR, FrameData, great_circles, lines_clip_matrix
+from engine.core.mesh import draw_order
 from engine.core.mipmaps import mip_levels
 
 _CONTEXT_ERROR = None
@@ -43,6 +44,21 @@ def _float32(values) -> np.ndarray:
     far as 3e38 away (and numpy's cast would warn and make it infinite)."""
     top = np.finfo(np.float32).max
     return np.clip(values, -top, top).astype(np.float32)
+
+
+#: a material row's fields (FrameData.Batch.materials) as the shaded programs' uniforms
+_MATERIAL = (("k_diffuse", 0, 3), ("k_ambient", 3, 6), ("k_specular", 6, 9),
+             ("k_emissive", 9, 12), ("k_shininess", 12, 13))
+
+
+def _material_uniforms(program, material: np.ndarray) -> None:
+    """One material for the whole batch (the ``shared`` programs), where the program uses it
+    (an unlit one reads only some of it)."""
+    data = material.astype(np.float32)
+    for name, lo, hi in _MATERIAL:
+        uniform = program.get(name, None)
+        if uniform is not None:
+            uniform.write(data[lo:hi].tobytes())
 
 
 class GLBackend(Backend):
@@ -107,15 +123,15 @@ class GLBackend(Backend):
             if mesh.vertex_count == 0 or mesh.triangle_count == 0:
                 self.meshes.append(None)  # nothing to draw, and GL refuses empty buffers
                 continue
-            n = mesh.vertex_count
-            data = np.zeros((n, 8), dtype=np.float32)
-            data[:, 0:3] = mesh.positions
+            order, triangles = draw_order(mesh)  # the vertex cache's order, same surface
+            data = np.zeros((mesh.vertex_count, 8), dtype=np.float32)
+            data[:, 0:3] = mesh.positions[order]
             if mesh.normals is not None:
-                data[:, 3:6] = mesh.normals
+                data[:, 3:6] = mesh.normals[order]
             if mesh.texcoords is not None:
-                data[:, 6:8] = mesh.texcoords
+                data[:, 6:8] = mesh.texcoords[order]
             self.meshes.append((ctx.buffer(data.tobytes()),
-                                ctx.buffer(mesh.indices.astype(np.uint32).tobytes()),
+                                ctx.buffer(triangles.astype(np.uint32).tobytes()),
                                 mesh.triangle_count))
         self.textures = []
         for image, levels in zip(textures, _levels_of(textures)):
@@ -143,11 +159,12 @@ class GLBackend(Backend):
             self._filters[handle] = name
 
     def _program(self, kind: str, lights: int = 0, textured: bool = False,
-                 gouraud: bool = False):
-        key = (kind, lights, textured, gouraud)
+                 gouraud: bool = False, shared: bool = False, ids: bool = False):
+        key = (kind, lights, textured, gouraud, shared, ids)
         if key not in self._programs:
             if kind == "shaded":
-                defines = {"lights": lights, "textured": int(textured), "gouraud": int(gouraud)}
+                defines = {"lights": lights, "textured": int(textured), "gouraud": int(gouraud),
+                           "shared": int(shared), "ids": int(ids)}
                 prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX % defines,
                                         fragment_shader=shaders.SHADED_FRAGMENT % defines)
             elif kind == "bounds":
@@ -202,6 +219,7 @@ class GLBackend(Backend):
                        lights.direction.astype("f4").tobytes(),
                        lights.cos_cutoff.astype("f4").tobytes()) if len(lights) else ()
         culling, current = None, None
+        ids = target is self.fbo_ids  # only then do the programs carry entity ids
         for batch in frame.batches:
             if self.meshes[batch.mesh] is None:  # an empty model: a valid file, no faces
                 continue
@@ -211,14 +229,18 @@ class GLBackend(Backend):
                 culling = cull
             if frame.filled:
                 textured = batch.texture >= 0
+                materials = batch.materials
+                shared = bool(len(materials)) and bool((materials == materials[0]).all())
                 prog = self._program("shaded", len(lights), textured,
-                                     frame.shading == "gouraud")
+                                     frame.shading == "gouraud", shared, ids)
                 if prog is not current:  # the frame's uniforms, once per program in a row
                     prog["view_projection"].write(vp_bytes)
                     for name, data in zip(("light_kind", "light_position", "light_direction",
                                            "light_cos_cutoff"), light_bytes):
                         prog[name].write(data)
                     current = prog
+                if shared:
+                    _material_uniforms(prog, materials[0])
                 if textured:
                     self._filter(batch.texture, frame.texture_filter)
                     self.textures[batch.texture].use(0)

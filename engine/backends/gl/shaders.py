@@ -3,8 +3,13 @@
 Positions arrive relative to the camera (the model matrices are made camera-relative in float64
 before the float32 upload), so the eye is at the origin in these shaders and lights are given
 relative to it too.  Normals use the cofactor matrix (finite for singular models).  The
-shaded program is built per (lights, textured, gouraud): Phong lights each fragment, Gouraud
-each vertex (with the same function) and interpolates the colours.
+shaded program is built per (lights, textured, gouraud, shared): Phong lights each fragment,
+Gouraud each vertex (with the same function) and interpolates the colours.  ``shared``: every
+instance of the batch has one material, given as uniforms, instead of 13 per-instance
+attributes fetched for each vertex and passed on as flat varyings (llvmpipe: a fifth of the
+frame of a thousand spheres).  ``ids``: the entity id is fetched, passed on and written to a
+second target only in the programs that draw the id target (read_ids), 5-10 % of a frame of a
+thousand spheres.
 """
 
 #: The lighting of engine/backends/soft/shading.py ``light_terms``, shared by the fragment
@@ -48,6 +53,12 @@ _SHADED_HEADER = """
 #define NUM_LIGHTS %(lights)d
 #define TEXTURED %(textured)d
 #define GOURAUD %(gouraud)d
+#define SHARED %(shared)d
+#define IDS %(ids)d
+#if SHARED
+uniform vec3 k_diffuse; uniform vec3 k_ambient; uniform vec3 k_specular; uniform vec3 k_emissive;
+uniform float k_shininess;
+#endif
 """
 
 SHADED_VERTEX = _SHADED_HEADER + _LIGHTING + """
@@ -56,18 +67,24 @@ in vec3 in_normal;
 in vec2 in_uv;
 in vec4 m_col0; in vec4 m_col1; in vec4 m_col2; in vec4 m_col3;   // model, camera-relative
 in vec3 n_col0; in vec3 n_col1; in vec3 n_col2;                   // cofactor of the 3x3
+#if !SHARED
 in vec3 k_diffuse; in vec3 k_ambient; in vec3 k_specular; in vec3 k_emissive;
 in float k_shininess;
+#endif
+#if IDS
 in uint entity;
+flat out uint v_entity;
+#endif
 uniform mat4 view_projection;   // camera-relative: the view's rotation only
 out vec2 v_uv;
-flat out uint v_entity;
 #if GOURAUD
 out vec3 v_lit; out vec3 v_spec;   // clamped apart (GL_SEPARATE_SPECULAR_COLOR's way)
 #else
 out vec3 v_pos; out vec3 v_normal;
+  #if !SHARED
 flat out vec3 v_kd; flat out vec3 v_ka; flat out vec3 v_ks; flat out vec3 v_ke;
 flat out float v_shininess;
+  #endif
 #endif
 void main() {
     mat4 model = mat4(m_col0, m_col1, m_col2, m_col3);
@@ -75,7 +92,9 @@ void main() {
     gl_Position = view_projection * world;
     vec3 normal = mat3(n_col0, n_col1, n_col2) * in_normal;
     v_uv = in_uv;
+#if IDS
     v_entity = entity;
+#endif
 #if GOURAUD
     vec3 lit, spec;
     light_terms(world.xyz, normal, k_diffuse, k_ambient, k_specular, k_emissive, k_shininess,
@@ -85,25 +104,37 @@ void main() {
 #else
     v_pos = world.xyz;
     v_normal = normal;
+  #if !SHARED
     v_kd = k_diffuse; v_ka = k_ambient; v_ks = k_specular; v_ke = k_emissive;
     v_shininess = k_shininess;
+  #endif
 #endif
 }
 """
 
 SHADED_FRAGMENT = _SHADED_HEADER + _LIGHTING + """
 in vec2 v_uv;
+#if IDS
 flat in uint v_entity;
+layout(location = 1) out uint out_entity;
+#endif
 #if GOURAUD
 in vec3 v_lit; in vec3 v_spec;
 #else
 in vec3 v_pos; in vec3 v_normal;
+  #if SHARED
+    #define v_kd k_diffuse
+    #define v_ka k_ambient
+    #define v_ks k_specular
+    #define v_ke k_emissive
+    #define v_shininess k_shininess
+  #else
 flat in vec3 v_kd; flat in vec3 v_ka; flat in vec3 v_ks; flat in vec3 v_ke;
 flat in float v_shininess;
+  #endif
 #endif
 uniform sampler2D tex;
 layout(location = 0) out vec4 out_color;
-layout(location = 1) out uint out_entity;
 void main() {
     vec3 lit, spec;
 #if GOURAUD
@@ -117,7 +148,9 @@ void main() {
     vec3 color = lit + spec;
 #endif
     out_color = vec4(color, 1.0);
+#if IDS
     out_entity = v_entity;
+#endif
 }
 """
 
