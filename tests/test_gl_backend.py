@@ -221,3 +221,79 @@ def test_gl_ids_are_the_last_frames_drawn_when_asked(examples):
         assert (ids == soft.read_ids()).mean() > 0.99, t
         assert np.array_equal(gl.read_color(), colour)  # drawing the ids changed no pixel
     assert (ids != first_ids).mean() > 0.01  # the frames differ where the ids are compared
+
+
+def _fifo_misses(triangles: np.ndarray, size: int = 32) -> float:
+    """Vertex shadings per triangle through a FIFO post-transform cache of ``size`` entries."""
+    cache, misses = [], 0
+    for v in triangles.ravel().tolist():
+        if v not in cache:
+            misses += 1
+            cache.append(v)
+            if len(cache) > size:
+                cache.pop(0)
+    return misses / len(triangles)
+
+
+def test_draw_order_is_the_same_surface_and_what_a_vertex_cache_wants():
+    """A mesh whose triangles come in random order (as a scanner writes them) is drawn in
+    Z-order with its vertices renumbered by first use: every triangle is still there with its
+    corners in the same turn (so its facing), unused vertices are kept (last), and a vertex
+    cache shades far fewer vertices per triangle."""
+    from engine.core.mesh import MeshData, draw_order
+    from generator.registry import default_registry
+
+    sphere = default_registry().get("sphere")(radius=1, slices=48, stacks=24)
+    shuffled = np.random.default_rng(5).permutation(sphere.indices)
+    spare = np.array([[9.0, 9.0, 9.0]])  # a vertex no face uses
+    mesh = MeshData(np.vstack([sphere.positions, spare]), shuffled,
+                    np.vstack([sphere.normals, [[0.0, 0.0, 1.0]]]))
+    order, triangles = draw_order(mesh)
+    assert sorted(order.tolist()) == list(range(mesh.vertex_count))
+    assert order[-1] == mesh.vertex_count - 1  # the unused one last
+    corners = mesh.positions[order][triangles]
+
+    def turned(tri):  # a triangle's corners from its smallest one on, same turn
+        k = min(range(3), key=lambda i: tuple(tri[i]))
+        return tuple(map(tuple, np.roll(tri, -k, axis=0)))
+
+    assert sorted(map(turned, corners)) == sorted(map(turned, mesh.positions[mesh.indices]))
+    before, after = _fifo_misses(mesh.indices), _fifo_misses(triangles)
+    assert before > 1.8 and after < 1.1, (before, after)
+    empty = MeshData(np.zeros((2, 3)), np.zeros((0, 3), np.int64))
+    assert draw_order(empty)[0].tolist() == [0, 1] and len(draw_order(empty)[1]) == 0
+
+
+def test_shared_and_per_instance_materials_draw_the_same_colours(tmp_path):
+    """Instances of one mesh with one material get it as uniforms, with several as
+    per-instance attributes: both give each model its own colour, as the soft backend does."""
+    from engine.core.frame import RenderOptions
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "p.3d", default_registry().get("plane")(length=1, divisions=1))
+
+    def scene(colours):
+        groups = "".join(f"<group><transform><translate x='{x}' y='0' z='0'/></transform>"
+                         f"<models><model file='p.3d'><color><diffuse R='{r}' G='{g}' B='0'/>"
+                         "<ambient R='0' G='0' B='0'/></color></model></models></group>"
+                         for x, (r, g) in zip((-1, 1), colours))
+        path = tmp_path / f"s{len(list(tmp_path.iterdir()))}.xml"
+        path.write_text("<world><window width='32' height='16'/><camera><position x='0' y='4' "
+                        "z='0.001'/><lookAt x='0' y='0' z='0'/></camera><lights><light "
+                        "type='directional' dirX='0' dirY='1' dirZ='0'/></lights>"
+                        f"{groups}</world>")
+        return load_scene(path)
+
+    flat = RenderOptions(axes=False, curves=False)
+    for colours in (((200, 0), (200, 0)), ((200, 0), (0, 150))):
+        target = render_frame(scene(colours), 0.0, backend="gl", options=flat)
+        image = target.read_color()
+        row = image[8]
+        left, right = tuple(row[12]), tuple(row[20])  # x = -1 and 1, 3.5 pixels a unit
+        assert left == (colours[0][0], colours[0][1], 0) and right == (colours[1][0],
+                                                                       colours[1][1], 0)
+        shared = {key[4] for key in target._programs if key[0] == "shaded"}
+        assert shared == {colours[0] == colours[1]}
+        soft = render(scene(colours), 0.0, backend="soft", options=flat)
+        assert np.array_equal(image, soft)
