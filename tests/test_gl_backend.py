@@ -236,21 +236,21 @@ def _fifo_misses(triangles: np.ndarray, size: int = 32) -> float:
 
 
 def test_draw_order_is_the_same_surface_and_what_a_vertex_cache_wants():
-    """A mesh whose triangles come in random order (as a scanner writes them) is drawn in
-    Z-order with its vertices renumbered by first use: every triangle is still there with its
-    corners in the same turn (so its facing), unused vertices are kept (last), and a vertex
-    cache shades far fewer vertices per triangle."""
+    """A mesh whose triangles come in random order (as a scanner writes them) is drawn with
+    its triangles and vertices in Z-order: every triangle is still there with its corners in
+    the same turn (so its facing), every vertex too (an unused one included), and a vertex
+    cache shades far fewer vertices per triangle.  A mesh made in strips keeps its order."""
     from engine.core.mesh import MeshData, draw_order
     from generator.registry import default_registry
 
     sphere = default_registry().get("sphere")(radius=1, slices=48, stacks=24)
+    assert draw_order(sphere) is None  # consecutive triangles share corners already
     shuffled = np.random.default_rng(5).permutation(sphere.indices)
     spare = np.array([[9.0, 9.0, 9.0]])  # a vertex no face uses
     mesh = MeshData(np.vstack([sphere.positions, spare]), shuffled,
                     np.vstack([sphere.normals, [[0.0, 0.0, 1.0]]]))
     order, triangles = draw_order(mesh)
     assert sorted(order.tolist()) == list(range(mesh.vertex_count))
-    assert order[-1] == mesh.vertex_count - 1  # the unused one last
     corners = mesh.positions[order][triangles]
 
     def turned(tri):  # a triangle's corners from its smallest one on, same turn
@@ -260,8 +260,8 @@ def test_draw_order_is_the_same_surface_and_what_a_vertex_cache_wants():
     assert sorted(map(turned, corners)) == sorted(map(turned, mesh.positions[mesh.indices]))
     before, after = _fifo_misses(mesh.indices), _fifo_misses(triangles)
     assert before > 1.8 and after < 1.1, (before, after)
-    empty = MeshData(np.zeros((2, 3)), np.zeros((0, 3), np.int64))
-    assert draw_order(empty)[0].tolist() == [0, 1] and len(draw_order(empty)[1]) == 0
+    single = MeshData(np.eye(3), np.array([[0, 1, 2]]))
+    assert draw_order(single) is None
 
 
 def test_shared_and_per_instance_materials_draw_the_same_colours(tmp_path):

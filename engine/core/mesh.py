@@ -142,24 +142,29 @@ def position_ids(positions: np.ndarray) -> np.ndarray:
     return np.unique(p, axis=0, return_inverse=True)[1].reshape(-1)
 
 
-def draw_order(mesh: MeshData) -> tuple[np.ndarray, np.ndarray]:
-    """(vertex order (V,), triangles (T, 3) in the new vertex numbering): the same surface
-    with its triangles in Z-order of their centroids and its vertices numbered by first use
-    (the unused ones last).  A GPU shades each vertex once per stay in its post-transform
-    cache, so a file's triangles in scanner order (the Stanford bunny's: every corner a miss,
-    1.96 shadings per triangle in a 256-entry cache) cost about three times the vertex work of
-    this order (0.65); the gl backend's bunny frame 23.5 -> 15.5 ms on llvmpipe.  Triangles
-    keep their corner order, so their facing."""
-    n = mesh.vertex_count
-    if not mesh.triangle_count:
-        return np.arange(n), mesh.indices.copy()
+def draw_order(mesh: MeshData) -> tuple[np.ndarray, np.ndarray] | None:
+    """(vertex order (V,), triangles (T, 3) in the new vertex numbering), or None where the
+    mesh's own order is already local: the same surface with its triangles and its vertices
+    in Z-order.  A GPU shades each vertex once per stay in its post-transform cache, so a
+    file's triangles in scanner order (the Stanford bunny's: every corner a miss, 1.96
+    shadings per triangle in a 256-entry cache) cost about three times the vertex work of this
+    order (0.65); the gl backend's bunny frame 23.5 -> 13 ms on llvmpipe.  Meshes made in
+    strips (every generated primitive: consecutive triangles share corners) keep their order:
+    sorting a million triangles costs about 0.3 s of the first frame.  Triangles keep their
+    corners' turn, so their facing."""
     from engine.core.zorder import spatial_order
 
-    triangles = mesh.indices[spatial_order(mesh.positions[mesh.indices].mean(axis=1))]
-    flat = triangles.ravel()
-    first = np.full(n, len(flat), np.int64)
-    np.minimum.at(first, flat, np.arange(len(flat)))
-    order = np.argsort(first, kind="stable")  # used vertices by first use, then the unused
-    number = np.empty(n, np.int64)
-    number[order] = np.arange(n)
-    return order, number[triangles]
+    indices = mesh.indices
+    if len(indices) < 2 or np.median(np.abs(np.diff(indices[:, 0]))) <= LOCAL_INDEX_STEP:
+        return None
+    p = mesh.positions
+    centroids = p[indices[:, 0]] + p[indices[:, 1]] + p[indices[:, 2]]  # 3x: same Z-order
+    order = spatial_order(p)
+    number = np.empty(len(order), np.int64)
+    number[order] = np.arange(len(order))
+    return order, number[indices[spatial_order(centroids)]]
+
+
+#: the median step between consecutive triangles' first corners at or under which a mesh's
+#: own order is kept (a strip's: 0-2; a scanner's random order: a third of its vertices)
+LOCAL_INDEX_STEP = 64

@@ -23,8 +23,8 @@ def _spread_bits(q: np.ndarray) -> np.ndarray:
 
 
 def spatial_order(points: np.ndarray) -> np.ndarray:
-    """The order of ``points`` (n, 3) along a Z-order curve through their bounding box (a
-    stable sort: equal codes keep their order)."""
+    """The order of ``points`` (n, 3) along a Z-order curve through their bounding box (the
+    same for the same points; points in one cell of the grid come in no particular order)."""
     points = np.asarray(points, np.float64)
     if not len(points):
         return np.zeros(0, np.int64)
@@ -34,4 +34,4 @@ def spatial_order(points: np.ndarray) -> np.ndarray:
     q = np.clip(np.nan_to_num(cells), 0, top).astype(np.int64)
     code = (_spread_bits(q[:, 0]) | _spread_bits(q[:, 1]) << np.uint64(1)
             | _spread_bits(q[:, 2]) << np.uint64(2))
-    return np.argsort(code, kind="stable")
+    return np.argsort(code)  # a stable sort of a million codes took four times as long

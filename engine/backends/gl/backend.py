@@ -123,7 +123,8 @@ class GLBackend(Backend):
             if mesh.vertex_count == 0 or mesh.triangle_count == 0:
                 self.meshes.append(None)  # nothing to draw, and GL refuses empty buffers
                 continue
-            order, triangles = draw_order(mesh)  # the vertex cache's order, same surface
+            ordered = draw_order(mesh)  # the vertex cache's order, the same surface
+            order, triangles = ordered or (slice(None), mesh.indices)
             data = np.zeros((mesh.vertex_count, 8), dtype=np.float32)
             data[:, 0:3] = mesh.positions[order]
             if mesh.normals is not None:
