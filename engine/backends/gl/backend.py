@@ -231,7 +231,9 @@ class GLBackend(Backend):
             if frame.filled:
                 textured = batch.texture >= 0
                 materials = batch.materials
-                shared = bool(len(materials)) and bool((materials == materials[0]).all())
+                # one material for many instances: uniforms (a lone instance's attributes
+                # cost no more, and its uniforms would be rewritten for every batch)
+                shared = len(materials) > 1 and bool((materials == materials[0]).all())
                 prog = self._program("shaded", len(lights), textured,
                                      frame.shading == "gouraud", shared, ids)
                 if prog is not current:  # the frame's uniforms, once per program in a row
