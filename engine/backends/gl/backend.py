@@ -322,13 +322,10 @@ class GLBackend(Backend):
     def _with_path_depth(self, depth: np.ndarray) -> np.ndarray:
         """``depth`` with the last frame's directly drawn paths' depth where they are nearer:
         what the buffer would hold had they been drawn as lines."""
-        from engine.backends.gl.paths import empty_depth
-
         raster = self._overlays.paths
         if self._path_depth is None:
             self._path_depth = self.ctx.texture((self.width, self.height), 1, dtype="u4")
-        empty = empty_depth(raster.reversed)
-        self._path_depth.write(np.full(self.width * self.height, empty, np.uint32).tobytes())
+        raster.clear_depth(self._path_depth)
         raster.depth(self._depth_of, self._last_frame, self.depth_mode.matrix, self._path_depth)
         paths = np.frombuffer(self._path_depth.read(), np.uint32).view(np.float32)
         nearer = np.maximum if raster.reversed else np.minimum
@@ -368,7 +365,8 @@ class GLBackend(Backend):
             if self._overlays is not None:
                 self._overlays.release()
             for obj in (self.fbo, self.fbo_ids, self._present, self._circles, self._color,
-                        self._ids, self._depth, self._path_depth, *self._programs.values(), *self.textures):
+                        self._ids, self._depth, self._path_depth, *self._programs.values(),
+                        *self.textures):
                 if obj is not None:
                     obj.release()
             for vbo, ibo, _ in filter(None, self.meshes):

@@ -77,11 +77,9 @@ class LineSets:
         self._target = None         # (framebuffer, colour, depth, path depth), on first use
         self._state = None          # what the target's pixels were drawn for
         self._previous = None       # the state of the frame before (drawn either way)
-        from engine.backends.gl.paths import PathRaster, empty_depth
+        from engine.backends.gl.paths import PathRaster
 
         self.paths = PathRaster(ctx, depth)
-        self._empty_path_depth = np.full(width * height, empty_depth(self.paths.reversed),
-                                         np.uint32).tobytes()
 
     def _upload(self, lines, anchor):
         """Buffers of positions relative to ``anchor`` and of colours, their vertex array."""
@@ -136,7 +134,7 @@ class LineSets:
         fbo.use()
         self.ctx.viewport = (0, 0, self.width, self.height)
         fbo.clear(*clear, 1.0, depth=self.depth.clear)
-        path_depth.write(self._empty_path_depth)
+        self.paths.clear_depth(path_depth)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = self.depth.func

@@ -138,11 +138,6 @@ _GROUP = 64
 _DISPATCH_GROUPS = 65535
 
 
-def empty_depth(reversed_z: bool) -> int:
-    """The path-depth image's 'no path here' word: depth 0 (reversed Z) or 1.0's bits."""
-    return 0 if reversed_z else int(np.float32(1.0).view(np.uint32))
-
-
 class PathRaster:
     """The compute passes (colour, and depth on request) for one context and depth
     convention, and the buffers they keep: each level's points, the loops' matrices."""
@@ -158,6 +153,12 @@ class PathRaster:
     @property
     def reversed(self) -> bool:
         return self.depth_convention.clear == 0.0
+
+    def clear_depth(self, image) -> None:
+        """Fill the r32ui path-depth ``image`` with 'no path here': depth 0 (reversed Z) or
+        1.0's bits, the far end either way."""
+        empty = 0 if self.reversed else int(np.float32(1.0).view(np.uint32))
+        image.write(np.full(image.size[0] * image.size[1], empty, np.uint32).tobytes())
 
     def _program(self, depth_out: bool):
         if depth_out not in self._programs:
@@ -227,8 +228,8 @@ class PathRaster:
         return True
 
     def depth(self, draws, frame, remap, image) -> None:
-        """Keep in ``image`` (an r32ui texture holding float bits, :func:`empty_depth` where no
-        path was) the nearest depth of ``draws``' pixels: the depth GL lines would have left."""
+        """Keep in ``image`` (an r32ui texture holding float bits, :meth:`clear_depth` where
+        no path was) the nearest depth of ``draws``' pixels: the depth GL lines would have left."""
         if any(len(d) for d in draws):
             image.bind_to_image(0, read=True, write=True)
             self._passes(draws, frame, remap, self._program(True), image.size)
