@@ -297,3 +297,34 @@ def test_shared_and_per_instance_materials_draw_the_same_colours(tmp_path):
         assert shared == {colours[0] == colours[1]}
         soft = render(scene(colours), 0.0, backend="soft", options=flat)
         assert np.array_equal(image, soft)
+
+
+def test_gl_uploads_a_scanned_mesh_in_the_vertex_caches_order():
+    """The gl backend hands the driver the draw order, not the file's: its index buffer for
+    a mesh in random triangle order shades under 1.1 vertices a triangle through a FIFO
+    cache, and the vertex buffer holds the same corners."""
+    from engine.backends.gl.backend import GLBackend
+    from engine.core.mesh import MeshData
+    from generator.registry import default_registry
+
+    sphere = default_registry().get("sphere")(radius=1, slices=40, stacks=20)
+    mesh = MeshData(sphere.positions,
+                    np.random.default_rng(2).permutation(sphere.indices), sphere.normals)
+    backend = GLBackend(16, 16)
+    try:
+        backend.upload([mesh], [])
+        vbo, ibo, count = backend.meshes[0]
+        with backend.ctx:
+            triangles = np.frombuffer(ibo.read(), np.uint32).reshape(-1, 3)
+            vertices = np.frombuffer(vbo.read(), np.float32).reshape(-1, 8)
+    finally:
+        backend.close()
+    assert count == mesh.triangle_count and _fifo_misses(mesh.indices) > 1.8
+    assert _fifo_misses(triangles) < 1.1
+
+    def rows(corners):  # each triangle's corners as one row, the rows in lexical order
+        flat = corners.reshape(-1, 9)
+        return flat[np.lexsort(flat.T[::-1])]
+
+    uploaded = rows(vertices[triangles][:, :, :3])
+    assert np.array_equal(uploaded, rows(mesh.positions[mesh.indices].astype(np.float32)))
