@@ -148,7 +148,7 @@ def draw_order(mesh: MeshData) -> tuple[np.ndarray, np.ndarray] | None:
     in Z-order.  A GPU shades each vertex once per stay in its post-transform cache, so a
     file's triangles in scanner order (the Stanford bunny's: every corner a miss, 1.96
     shadings per triangle in a 256-entry cache) cost about three times the vertex work of this
-    order (0.65); the gl backend's bunny frame 23.5 -> 13 ms on llvmpipe.  Meshes made in
+    order (0.59); the gl backend's bunny frame 23.5 -> 13 ms on llvmpipe.  Meshes made in
     strips (every generated primitive: consecutive triangles share corners) keep their order:
     sorting a million triangles costs about 0.3 s of the first frame.  Triangles keep their
     corners' turn, so their facing."""

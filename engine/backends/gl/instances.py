@@ -27,7 +27,7 @@ RECORD = np.dtype([("m", "f4", 16), ("n", "f4", 9), ("k", "f4", 13), ("id", "u4"
 def layout(program, buffer, fields, divisor: str = ""):
     """A vertex_array content tuple binding only the attributes the program really uses (the
     compiler drops unused ones, e.g. texcoords in an untextured shader, and a shared material
-is given as uniforms of the same names); the rest are padding."""
+    is given as uniforms of the same names); the rest are padding."""
     import moderngl
 
     parts, names = [], []
