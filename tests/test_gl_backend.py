@@ -299,6 +299,41 @@ def test_shared_and_per_instance_materials_draw_the_same_colours(tmp_path):
         assert np.array_equal(image, soft)
 
 
+def test_programs_fixed_for_light_kinds_and_shine_draw_what_soft_draws(tmp_path):
+    """A shaded program is compiled for its lights' kinds and for whether any material of its
+    batch shines; with a spot, a point and a directional light and a shiny and a matte batch
+    the picture is still soft's (a kind read wrongly or a highlight left out shows)."""
+    from engine.core.frame import RenderOptions
+    from engine.io import write_3d
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=24,
+                                                                     stacks=12))
+    write_3d(tmp_path / "cube.3d", default_registry().get("box")(length=1.5, divisions=2))
+    shiny = ("<specular R='255' G='255' B='255'/><shininess value='40'/>")
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='96' height='64'/><camera><position x='0' y='1' z='6'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights>"
+        "<light type='spot' posX='-2' posY='3' posZ='3' dirX='0.5' dirY='-0.7' dirZ='-0.6' "
+        "cutoff='25'/><light type='point' posX='3' posY='2' posZ='2'/>"
+        "<light type='directional' dirX='-1' dirY='0.5' dirZ='0.2'/></lights>"
+        "<group><transform><translate x='-1.4' y='0' z='0'/></transform><models>"
+        f"<model file='ball.3d'><color><diffuse R='90' G='120' B='200'/>{shiny}</color></model>"
+        "</models></group><group><transform><translate x='1.4' y='0' z='0'/></transform>"
+        "<models><model file='cube.3d'><color><diffuse R='200' G='120' B='60'/></color>"
+        "</model></models></group></world>")
+    scene = load_scene(tmp_path / "s.xml")
+    flat = RenderOptions(axes=False, curves=False)
+    target = render_frame(scene, 0.0, backend="gl", options=flat)
+    gl = target.read_color()
+    keys = {(key[1], key[6]) for key in target._programs if key[0] == "shaded"}
+    assert keys == {((2, 1, 0), True), ((2, 1, 0), False)}
+    soft = render(scene, 0.0, backend="soft", options=flat)
+    assert metrics.mae(soft, gl) < 0.5
+    assert (np.abs(soft.astype(int) - gl).max(axis=2) > 8).mean() < 0.002
+    assert gl.max() == 255  # the highlight is there
+
+
 def test_gl_uploads_a_scanned_mesh_in_the_vertex_caches_order():
     """The gl backend hands the driver the draw order, not the file's: its index buffer for
     a mesh in random triangle order shades under 1.1 vertices a triangle through a FIFO

@@ -4,8 +4,8 @@ The same contract and equations as the soft backend: FrameData in; colour, depth
 out, top row first.  Each (mesh, texture) batch is one instanced draw: per-instance model and
 cofactor matrices, material and entity id in a buffer.  Model matrices are made relative to the
 camera in float64 before the float32 upload, so large worlds keep their precision.  Shaders are
-compiled once per (light count, textured, Gouraud) triple; each texture's filter is set when
-FrameData.texture_filter changes.
+compiled once per variant (the light kinds, texturing, shading model and the rest: shaders.py);
+each texture's filter is set when FrameData.texture_filter changes.
 """
 
 from __future__ import annotations
@@ -44,6 +44,12 @@ def _float32(values) -> np.ndarray:
     far as 3e38 away (and numpy's cast would warn and make it infinite)."""
     top = np.finfo(np.float32).max
     return np.clip(values, -top, top).astype(np.float32)
+
+
+def _shines(materials: np.ndarray) -> bool:
+    """Whether any material row has a specular highlight (a specular colour and a positive
+    shininess; without either the term is exactly zero, and its pow is left out)."""
+    return bool(((materials[:, 6:9] != 0).any(axis=1) & (materials[:, 12] > 0)).any())
 
 
 #: a material row's fields (FrameData.Batch.materials) as the shaded programs' uniforms
@@ -159,13 +165,18 @@ class GLBackend(Backend):
             }.get(name, (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR))
             self._filters[handle] = name
 
-    def _program(self, kind: str, lights: int = 0, textured: bool = False,
-                 gouraud: bool = False, shared: bool = False, ids: bool = False):
-        key = (kind, lights, textured, gouraud, shared, ids)
+    def _program(self, kind: str, lights: tuple = (), textured: bool = False,
+                 gouraud: bool = False, shared: bool = False, ids: bool = False,
+                 specular: bool = True):
+        """The program of ``kind``; a shaded one is made for its lights' kinds (each light's
+        branch fixed when compiling: llvmpipe runs both sides of a branch), texturing, shading
+        model, material source, id target and whether any of its materials shines."""
+        key = (kind, lights, textured, gouraud, shared, ids, specular)
         if key not in self._programs:
             if kind == "shaded":
-                defines = {"lights": lights, "textured": int(textured), "gouraud": int(gouraud),
-                           "shared": int(shared), "ids": int(ids)}
+                defines = {"lights": len(lights), "kinds": ", ".join(map(str, lights)) or "0",
+                           "textured": int(textured), "gouraud": int(gouraud),
+                           "shared": int(shared), "ids": int(ids), "specular": int(specular)}
                 prog = self.ctx.program(vertex_shader=shaders.SHADED_VERTEX % defines,
                                         fragment_shader=shaders.SHADED_FRAGMENT % defines)
             elif kind == "bounds":
@@ -215,10 +226,10 @@ class GLBackend(Backend):
         ctx.wireframe = not frame.filled
         lights = frame.lights
         vp_bytes = vp.T.tobytes()
-        light_bytes = (lights.kind.astype("i4").tobytes(),
-                       _float32(lights.position - eye).tobytes(),
-                       lights.direction.astype("f4").tobytes(),
-                       lights.cos_cutoff.astype("f4").tobytes()) if len(lights) else ()
+        light_kinds = tuple(int(k) for k in lights.kind)
+        light_data = (("light_position", _float32(lights.position - eye)),
+                      ("light_direction", lights.direction.astype("f4")),
+                      ("light_cos_cutoff", lights.cos_cutoff.astype("f4"))) if len(lights) else ()
         culling, current = None, None
         ids = target is self.fbo_ids  # only then do the programs carry entity ids
         for batch in frame.batches:
@@ -234,13 +245,15 @@ class GLBackend(Backend):
                 # one material for many instances: uniforms (a lone instance's attributes
                 # cost no more, and its uniforms would be rewritten for every batch)
                 shared = len(materials) > 1 and bool((materials == materials[0]).all())
-                prog = self._program("shaded", len(lights), textured,
-                                     frame.shading == "gouraud", shared, ids)
+                prog = self._program("shaded", light_kinds, textured,
+                                     frame.shading == "gouraud", shared, ids,
+                                     _shines(materials))
                 if prog is not current:  # the frame's uniforms, once per program in a row
                     prog["view_projection"].write(vp_bytes)
-                    for name, data in zip(("light_kind", "light_position", "light_direction",
-                                           "light_cos_cutoff"), light_bytes):
-                        prog[name].write(data)
+                    for name, data in light_data:
+                        uniform = prog.get(name, None)  # the kinds' terms only, as far as
+                        if uniform is not None:         # the last light that reads them
+                            uniform.write(data[:uniform.array_length].tobytes())
                     current = prog
                 if shared:
                     _material_uniforms(prog, materials[0])

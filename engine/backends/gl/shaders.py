@@ -3,9 +3,12 @@
 Positions arrive relative to the camera (the model matrices are made camera-relative in float64
 before the float32 upload), so the eye is at the origin in these shaders and lights are given
 relative to it too.  Normals use the cofactor matrix (finite for singular models).  The
-shaded program is built per (lights, textured, gouraud, shared): Phong lights each fragment,
-Gouraud each vertex (with the same function) and interpolates the colours.  ``shared``: every
-instance of the batch has one material, given as uniforms, instead of 13 per-instance
+shaded program is built per (light kinds, textured, gouraud, shared, ids, specular).  Each
+light's kind is a constant, so its branches fold away when compiling (llvmpipe runs both sides
+of a branch for every pixel); ``specular`` 0 leaves out the highlight and its pow when no
+material of the batch shines: 10-15 % of the frame of a hundred matte spheres.  Phong lights
+each fragment, Gouraud each vertex (with the same function) and interpolates the colours.
+``shared``: every instance of the batch has one material, given as uniforms, instead of 13 per-instance
 attributes fetched for each vertex and passed on as flat varyings (llvmpipe: a fifth of the
 frame of a thousand spheres).  ``ids``: the entity id is fetched, passed on and written to a
 second target only in the programs that draw the id target (read_ids), 5-10 % of a frame of a
@@ -16,7 +19,7 @@ thousand spheres.
 #: shader (Phong) and the vertex shader (Gouraud).
 _LIGHTING = """
 #if NUM_LIGHTS > 0
-uniform int light_kind[NUM_LIGHTS];        // 0 directional, 1 point, 2 spot
+const int light_kind[NUM_LIGHTS] = int[](LIGHT_KINDS);  // 0 directional, 1 point, 2 spot
 uniform vec3 light_position[NUM_LIGHTS];   // relative to the camera
 uniform vec3 light_direction[NUM_LIGHTS];  // unit; towards the light for directional
 uniform float light_cos_cutoff[NUM_LIGHTS];
@@ -37,10 +40,12 @@ void light_terms(vec3 p, vec3 nrm, vec3 kd, vec3 ka, vec3 ks, vec3 ke, float shi
         if (light_kind[i] == 2) on = on && dot(l, -light_direction[i]) > light_cos_cutoff[i];
         if (on) {
             lambert += vec3(ndl);
+  #if SPECULAR
             if (shininess > 0.0) {
                 vec3 r = 2.0 * ndl * n - l;
                 spec += ks * pow(max(dot(v, r), 0.0), shininess);
             }
+  #endif
         }
     }
 #endif
@@ -51,10 +56,12 @@ void light_terms(vec3 p, vec3 nrm, vec3 kd, vec3 ka, vec3 ks, vec3 ke, float shi
 _SHADED_HEADER = """
 #version 330
 #define NUM_LIGHTS %(lights)d
+#define LIGHT_KINDS %(kinds)s
 #define TEXTURED %(textured)d
 #define GOURAUD %(gouraud)d
 #define SHARED %(shared)d
 #define IDS %(ids)d
+#define SPECULAR %(specular)d
 #if SHARED
 uniform vec3 k_diffuse; uniform vec3 k_ambient; uniform vec3 k_specular; uniform vec3 k_emissive;
 uniform float k_shininess;
