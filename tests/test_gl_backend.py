@@ -334,6 +334,67 @@ def test_programs_fixed_for_light_kinds_and_shine_draw_what_soft_draws(tmp_path)
     assert gl.max() == 255  # the highlight is there
 
 
+def test_llvmpipe_draws_in_flushed_pieces_and_the_pixels_stay_the_same(tmp_path):
+    """On llvmpipe a frame goes to the driver in pieces of about FLUSH_TRIANGLES triangles
+    (gl/submit.py): a big mesh in index ranges, a batch in runs of whole instances.  The
+    picture is the one a single draw per batch gives, the camera moving or still."""
+    import moderngl
+
+    from engine.backends.gl import submit
+    from engine.backends.gl.submit import Submitter
+    from engine.bench import _orbit
+    from engine.core.frame import RenderOptions
+    from engine.ecs.frame import build_frame
+    from engine.io import write_3d
+    from engine.render.offscreen import backend_for
+    from generator.registry import default_registry
+
+    sphere = default_registry().get("sphere")
+    write_3d(tmp_path / "big.3d", sphere(radius=1.5, slices=120, stacks=60))  # 14 160 faces
+    write_3d(tmp_path / "ball.3d", sphere(radius=0.4, slices=32, stacks=16))  # 960
+    balls = "".join(f"<group><transform><translate x='{x}' y='{y}' z='2'/></transform><models>"
+                    f"<model file='ball.3d'/></models></group>"
+                    for x in (-3, -2, -1, 0, 1, 2, 3) for y in (-2, -1, 0, 1, 2))
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='160' height='120'/><camera><position x='1' y='2' z='9'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='point' posX='3' posY='4' "
+        "posZ='6'/></lights><group><models><model file='big.3d'/></models></group>"
+        f"{balls}</world>")
+    scene = load_scene(tmp_path / "s.xml")
+    scene.aspect = 4 / 3
+    options = RenderOptions(axes=False, lod=False)
+    whole = backend_for(load_scene(tmp_path / "s.xml"), "gl", 160, 120)  # one per scene
+    pieces = backend_for(scene, "gl", 160, 120)
+    whole._submit = Submitter(None)
+    assert pieces._submit.limit == submit.FLUSH_TRIANGLES  # Mesa's llvmpipe in CI
+    calls = []
+    render = moderngl.VertexArray.render
+
+    def counted(vao, *args, **kwargs):
+        calls.append(kwargs)
+        return render(vao, *args, **kwargs)
+
+    moderngl.VertexArray.render = counted
+    try:
+        for step in range(3):
+            if step:
+                _orbit(scene.camera, 20.0)
+            frame = build_frame(scene, 160, 120, options)
+            before = len(calls)
+            whole.draw(frame)
+            one = len(calls) - before
+            pieces.draw(frame)
+            assert one == 2  # the big mesh, then 35 balls in one instanced draw
+            assert len(calls) - before - one == 2 + 5  # 14 160 faces in two, runs of 8 balls
+            assert np.array_equal(whole.read_color(), pieces.read_color())
+            assert np.array_equal(whole.read_depth(), pieces.read_depth())
+            assert np.array_equal(whole.read_ids(), pieces.read_ids())
+    finally:
+        moderngl.VertexArray.render = render
+        whole.close()
+        pieces.close()
+
+
 def test_gl_uploads_a_scanned_mesh_in_the_vertex_caches_order():
     """The gl backend hands the driver the draw order, not the file's: its index buffer for
     a mesh in random triangle order shades under 1.1 vertices a triangle through a FIFO

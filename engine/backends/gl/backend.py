@@ -17,6 +17,7 @@ from engine.backends.gl import context as gl_context
 from engine.backends.gl import depth as gl_depth
 from engine.backends.gl import shaders
 from engine.backends.gl.instances import InstanceBuffers
+from engine.backends.gl.submit import FLUSH_TRIANGLES, Submitter, is_cpu_driver
 from engine.backends.gl.overlay import LineSets
 from engine.backends.gl.system import upload_levels
 from engine.core.depth import depth_projection
@@ -111,6 +112,8 @@ class GLBackend(Backend):
         self._present = None   # a colour-only framebuffer to copy from, made on first use
         self._circles = None   # the unit great circles every bounding sphere is drawn with
         self._instances = InstanceBuffers(self.ctx)
+        # llvmpipe: flushed every few thousand triangles, to rasterize while the next are set up
+        self._submit = Submitter(FLUSH_TRIANGLES if is_cpu_driver(ctx) else None)
         # the frame read_ids draws again, with how its keyed lines were drawn ("cached"...)
         self._last_frame, self._last_keyed_as, self._ids_drawn = None, "", False
         self._depth_of = []        # the last frame's path draws whose depth is not in _depth
@@ -231,6 +234,7 @@ class GLBackend(Backend):
                       ("light_direction", lights.direction.astype("f4")),
                       ("light_cos_cutoff", lights.cos_cutoff.astype("f4"))) if len(lights) else ()
         culling, current = None, None
+        self._submit.begin()
         ids = target is self.fbo_ids  # only then do the programs carry entity ids
         for batch in frame.batches:
             if self.meshes[batch.mesh] is None:  # an empty model: a valid file, no faces
@@ -266,8 +270,10 @@ class GLBackend(Backend):
                 if prog is not current:
                     prog["view_projection"].write(vp_bytes)
                     current = prog
-            vao = self._instances.vertex_array(batch, prog, eye, self.meshes[batch.mesh])
-            vao.render(moderngl.TRIANGLES, instances=len(batch.models))
+            buffers = self.meshes[batch.mesh]
+            for vao, count in self._instances.pieces(batch, prog, eye, buffers,
+                                                     self._submit.pieces_of(buffers[2])):
+                self._submit.draw(vao, moderngl.TRIANGLES, buffers[2], count)
         ctx.wireframe = False
         if cached == "cached":
             self._overlays.composite(self.fbo)

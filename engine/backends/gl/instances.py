@@ -5,7 +5,9 @@ buffer of its own.  A batch's records -- camera-relative model matrix, cofactor 
 material, entity id -- are rebuilt only when its models, materials or ids change; when only
 the camera moved, only the translations are rewritten (they are relative to the camera, made
 in float64, so large worlds keep their precision).  A still scene thus costs no numpy work and
-no vertex-array set-up per frame: what a five-model scene's frame was mostly made of.
+no vertex-array set-up per frame: what a five-model scene's frame was mostly made of.  On
+llvmpipe a slot's instances are kept in pieces of a fixed number of whole instances, each with
+its own buffer and vertex array, so that gl/submit.py can flush between them.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ def layout(program, buffer, fields, divisor: str = ""):
 
 
 class _Slot:
-    __slots__ = ("buffer", "vao", "content", "eye", "records")
+    __slots__ = ("pieces", "per", "content", "eye", "records")
 
 
 class InstanceBuffers:
@@ -49,46 +51,61 @@ class InstanceBuffers:
         self.ctx = ctx
         self._slots: dict = {}
 
-    def vertex_array(self, batch, program, eye: np.ndarray, mesh_buffers):
-        """The vertex array drawing ``batch`` with ``program``, its instance buffer up to date
-        for camera position ``eye``."""
+    def pieces(self, batch, program, eye: np.ndarray, mesh_buffers,
+               per: int | None = None) -> list[tuple[object, int]]:
+        """``batch`` as (vertex array, instances) pieces of at most ``per`` instances each
+        (None: one piece; gl/submit.py flushes between them), their instance buffers up to
+        date for camera position ``eye``."""
         key = (batch.mesh, batch.texture, program.glo)
         slot = self._slots.get(key)
         content = (batch.models.tobytes(), batch.materials.tobytes(), batch.ids.tobytes())
         eye = np.asarray(eye, np.float64)
+        count = len(batch.models)
         same = slot is not None and slot.content == content  # bytes: one memcmp each
         if same and slot.eye == eye.tobytes():
-            return slot.vao
+            return self._used(slot, count)
         if same:  # only the camera moved
             records = slot.records
         else:
             models = batch.models
-            records = np.zeros(len(models), RECORD)
+            records = np.zeros(count, RECORD)
             records["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
             records["n"] = cofactor3(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
             records["k"] = batch.materials
             records["id"] = batch.ids
         records["m"][:, 12:15] = batch.models[:, :3, 3] - eye  # camera-relative, from float64
-        data = records.tobytes()
-        if slot is None or slot.buffer.size < len(data):
-            if slot is not None:
+        if (slot is None or (per is not None and slot.per != per)
+                or (per is None and slot.per * len(slot.pieces) < count)):
+            if slot is not None:  # pieces of another size, or one piece too small
                 self._free(slot)
             slot = _Slot()
-            slot.buffer = self.ctx.buffer(reserve=len(data), dynamic=True)
-            vbo, ibo, _ = mesh_buffers
-            slot.vao = self.ctx.vertex_array(
-                program, [layout(program, vbo, VERTEX_FIELDS),
-                          layout(program, slot.buffer, INSTANCE_FIELDS, "/i")],
-                index_buffer=ibo, index_element_size=4)
+            slot.pieces, slot.per = [], max(1, count if per is None else per)
             self._slots[key] = slot
-        slot.buffer.write(data)
+        vbo, ibo, _ = mesh_buffers
+        while len(slot.pieces) * slot.per < count:
+            buffer = self.ctx.buffer(reserve=slot.per * RECORD.itemsize, dynamic=True)
+            vao = self.ctx.vertex_array(
+                program, [layout(program, vbo, VERTEX_FIELDS),
+                          layout(program, buffer, INSTANCE_FIELDS, "/i")],
+                index_buffer=ibo, index_element_size=4)
+            slot.pieces.append((buffer, vao))
+        for k, (buffer, _) in enumerate(slot.pieces[:-(-count // slot.per)]):
+            buffer.write(records[k * slot.per:(k + 1) * slot.per].tobytes())
         slot.content, slot.eye, slot.records = content, eye.tobytes(), records
-        return slot.vao
+        return self._used(slot, count)
+
+    @staticmethod
+    def _used(slot, count: int) -> list[tuple[object, int]]:
+        per = slot.per
+        return [(vao, min(per, count - k * per))
+                for k, (_, vao) in enumerate(slot.pieces[:-(-count // per)])]
 
     @staticmethod
     def _free(slot) -> None:
-        slot.vao.release()
-        slot.buffer.release()
+        for buffer, vao in slot.pieces:
+            vao.release()
+            buffer.release()
+        slot.pieces = []
 
     def release(self) -> None:
         for slot in self._slots.values():
