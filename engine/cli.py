@@ -453,7 +453,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--size", type=_size, default=None, metavar="WxH",
                      help="the window's size (default: the scene's <window>)")
     run.add_argument("--print-fps", action="store_true",
-                     help="print the window's frame rate every second, and its median at exit")
+                     help="print when the first frame was drawn (seconds from the process's "
+                          "start), the frame rate every second, and its median at exit")
     run.add_argument("--no-panel", action="store_true",
                      help="the text HUD instead of the Menu panel")
     run.add_argument("--vsync", action="store_true",

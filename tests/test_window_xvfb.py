@@ -199,6 +199,24 @@ def test_the_window_opens_at_the_scenes_time_without_its_axes(xserver, textured_
     assert proc.returncode == 0, err
 
 
+def test_print_fps_says_when_the_first_frame_was_drawn(xserver, textured_scene, tmp_path):
+    """``--print-fps`` prints the first frame's time from the process's start (the kernel's
+    clock: interpreter start-up and imports included) once, before the per-second counts."""
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, "-m", "engine.cli", "run", str(textured_scene),
+                           "--backend", "gl", "--no-panel", "--print-fps", "--quit-after", "2"],
+                          env=xserver.env, cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120)
+    wall = time.monotonic() - start
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    first = [line for line in lines if line.startswith("first frame ")]
+    assert len(first) == 1 and lines[0] == first[0], done.stdout
+    words = first[0].split()
+    assert words[3:] == ["s", "after", "the", "process", "started"]
+    assert 0.05 < float(words[2]) < wall - 1.5  # drawn before --quit-after's 2 s ran out
+
+
 _POISONED = """
 import sys
 import moderngl

@@ -62,3 +62,18 @@ class KeptWarnings(logging.Handler):
 
     def emit(self, record):
         self.messages.append(record.getMessage())
+
+
+def process_seconds() -> float | None:
+    """Seconds since this process started (the kernel's own start time, so the interpreter's
+    start-up and every import count), or None where that cannot be read (not Linux)."""
+    import os
+    import time
+
+    try:
+        with open("/proc/self/stat", "rb") as stat:
+            fields = stat.read().rsplit(b")", 1)[1].split()
+        ticks = os.sysconf("SC_CLK_TCK")
+        return time.clock_gettime(time.CLOCK_BOOTTIME) - int(fields[19]) / ticks
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None

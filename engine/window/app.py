@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+from engine.core.console import process_seconds
 from engine.core.errors import BackendError, EngineError, Terminated
 from engine.core.frame import RenderOptions
 from engine.ecs.cameras import controller_for
@@ -145,6 +146,11 @@ def make_window_class():
                                 shown=self.show_hud)
             self.draw_text_overlays(with_hud=self.show_hud and self.panel is None)
             self.check_gl("drawing the HUD")
+            if self.frames_drawn == 1 and self.print_fps:
+                pyglet.gl.glFinish()  # drawn, not only queued
+                age = process_seconds()
+                if age is not None:
+                    print(f"first frame {age:.2f} s after the process started", flush=True)
 
         def _count_frame(self) -> None:
             """The FPS counter: frames over each second of wall time."""
