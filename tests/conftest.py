@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+
+# the parsed-scene cache stays out of the user's home; tests of it give it a folder of their own
+os.environ["CGENGINE_SCENE_CACHE"] = "off"
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 

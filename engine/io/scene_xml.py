@@ -46,6 +46,7 @@ from engine.core.errors import FormatError
 from engine.core.steps import (
     CurveTranslate, GrowScale, Rotate, Scale, TimedRotate, TimedScale, Translate,
 )
+from engine.io import scene_cache
 from engine.io.assets import resolve
 from engine.io.inputs import rooted
 from engine.io.scene_desc import (
@@ -62,14 +63,20 @@ from engine.io.xml_safe import parse_xml, read_xml_bytes, to_bytes
 def read_scene(path: str | os.PathLike, *, strict: bool = False,
                assets: list | None = None) -> SceneDesc:
     """Read an XML world file and its includes (looked for beside the including file, then in
-    each folder of ``assets``, as models and textures are).
+    each folder of ``assets``, as models and textures are).  A big file read before with the
+    same bytes is not parsed again (:mod:`engine.io.scene_cache`).
 
     Raises:
         FormatError: unreadable, unsafe or malformed XML, or a scene that breaks the schema (with
             file:line:col); with ``strict``, also anything that would only be a warning.
     """
     name = os.fspath(path)
-    return _Reader(name, strict, assets).scene(name, read_xml_bytes(name))
+    data = read_xml_bytes(name)
+    desc = scene_cache.lookup(name, data, strict)  # a big file read before: its description
+    if desc is None:
+        desc = _Reader(name, strict, assets).scene(name, data)
+        scene_cache.keep(name, data, strict, desc)
+    return desc
 
 
 def parse_scene(source: str | bytes, path: str | os.PathLike = "<string>", *,
