@@ -39,16 +39,18 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
-def _load(args, backend: str | None = None):
+def _load(args, backend: str | None = None, drawn: bool = True):
     """(scene, seconds to load, warnings logged while loading); warnings still print.
-    ``backend``: the one that will draw, for the memory budget checked before loading."""
+    ``backend``: the one that will draw, for the memory budget checked before loading;
+    ``drawn``: False for a scene only checked or described (no texture levels made ahead)."""
     from engine.ecs.scene import load_scene
 
     collect = KeptWarnings()
     logging.getLogger().addHandler(collect)
     try:
         start = time.perf_counter()
-        scene = load_scene(args.scene, assets=args.assets, strict=args.strict, backend=backend)
+        scene = load_scene(args.scene, assets=args.assets, strict=args.strict, backend=backend,
+                           mipmaps=drawn)
         return scene, time.perf_counter() - start, collect.messages
     finally:
         logging.getLogger().removeHandler(collect)
@@ -99,14 +101,14 @@ def info_text(scene, seconds: float, warnings: list[str]) -> str:
 
 
 def cmd_info(args) -> int:
-    scene, seconds, warnings = _load(args)
+    scene, seconds, warnings = _load(args, drawn=False)
     # names and paths come from files: each line printable, the report's own newlines kept
     print("\n".join(printable(line) for line in info_text(scene, seconds, warnings).split("\n")))
     return 0
 
 
 def cmd_validate(args) -> int:
-    scene, _, warnings = _load(args)
+    scene, _, warnings = _load(args, drawn=False)
     print(f"{printable(str(args.scene))}: valid ({len(scene.arrays.entity)} groups, {scene.total_models} models"
           f"{_skipped(scene)}, {len(warnings)} warnings)")
     return 0

@@ -3,6 +3,8 @@ and the engine info / validate commands."""
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 
@@ -236,8 +238,48 @@ def test_loading_runs_no_garbage_collection_and_restores_the_collector(tmp_path)
         gc.enable()
         from engine.ecs.scene import _load_scene
 
-        _load_scene(scene_file, None, False, None)  # the control: unpaused, it runs
+        _load_scene(scene_file, None, False, None, True)  # the control: unpaused, it runs
         assert runs
     finally:
         gc.enable()
         gc.callbacks.remove(count)
+
+
+def test_textures_are_decoded_and_mipmapped_beside_the_building(tmp_path, caplog):
+    """AssetCache.prefetch_textures: the images and their mip levels are what loading them in
+    line gives, a broken image is still the same warning and the fallback, and no thread of
+    the prefetch outlives load_scene."""
+    import threading
+
+    from PIL import Image
+
+    from engine.core import mipmaps
+    from engine.io.assets import read_texture
+
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=8, stacks=4))
+    rng = np.random.default_rng(5)
+    for k, size in enumerate(((64, 32), (33, 17), (5, 120))):
+        Image.fromarray(rng.integers(0, 256, (*size[::-1], 3), np.uint8)).save(
+            tmp_path / f"t{k}.png")
+    (tmp_path / "broken.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 40)
+    models = "".join(f"<model file='ball.3d'><texture file='{name}'/></model>"
+                     for name in ("t0.png", "t1.png", "t2.png", "broken.png", "t0.png"))
+    (tmp_path / "s.xml").write_text(f"<world><group><models>{models}</models></group></world>")
+    with caplog.at_level(logging.WARNING, logger="engine.io"):
+        scene = load_scene(tmp_path / "s.xml")
+    assert not [t for t in threading.enumerate() if t.name.startswith("textures")]
+    said = [r.getMessage() for r in caplog.records if "broken.png" in r.getMessage()]
+    assert len(said) == 1 and "using the fallback texture" in said[0]
+    images = scene.textures.images
+    assert len(images) == 4  # three images and the fallback, each once
+    for k in range(3):
+        image = images[k]
+        expected = read_texture(tmp_path / f"t{k}.png")
+        assert np.array_equal(image, expected) and not image.flags.writeable
+        ahead = mipmaps.mip_levels(image)  # made on the prefetch thread
+        fresh = mipmaps._make_levels(expected)
+        assert mipmaps._KNOWN[id(image)][0]() is image
+        assert len(ahead) == len(fresh) and all(np.array_equal(a, b)
+                                                for a, b in zip(ahead, fresh))
+    checked = load_scene(tmp_path / "s.xml", mipmaps=False)  # not drawn: no levels made
+    assert all(id(image) not in mipmaps._KNOWN for image in checked.textures.images)

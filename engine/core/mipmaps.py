@@ -62,11 +62,38 @@ def reduce_axis(img: np.ndarray, axis: int) -> np.ndarray:
     return out.astype(np.float32)
 
 
+#: id(image) -> (weak reference to it, a Future of its levels): levels made ahead of the upload
+_KNOWN: dict[int, tuple] = {}
+
+
+def levels_ahead(image: np.ndarray) -> None:
+    """Make ``image``'s levels now (on a thread of the caller's), for ``mip_levels`` to give
+    back for as long as the image lives; a ``mip_levels`` call meanwhile waits for them
+    instead of making them twice.  ``image`` is made read-only: the levels stay its levels."""
+    import weakref
+    from concurrent.futures import Future
+
+    key, levels = id(image), Future()
+    image.setflags(write=False)
+    _KNOWN[key] = (weakref.ref(image, lambda _, key=key: _KNOWN.pop(key, None)), levels)
+    try:
+        levels.set_result(_make_levels(image))
+    except BaseException as exc:  # said where the levels are asked for
+        levels.set_exception(exc)
+
+
 def mip_levels(image: np.ndarray) -> list[np.ndarray]:
     """Every level of ``image`` ((H, W, 3|4) uint8, or float in [0, 1]; rows in the image's
     order) as (h_k, w_k, 3) uint8 RGB arrays, level 0 first (alpha is dropped: GL_RGB).  Level
     0 of a uint8 image is a view of its RGB (the gl backend uploads the image itself as level 0
     and the soft one copies it into its atlas: a contiguous copy was a quarter of the time)."""
+    known = _KNOWN.get(id(image))
+    if known is not None and known[0]() is image:
+        return list(known[1].result())
+    return _make_levels(image)
+
+
+def _make_levels(image: np.ndarray) -> list[np.ndarray]:
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] not in (3, 4):
         raise ValueError(f"expected an (H, W, 4) or (H, W, 3) image, got shape {image.shape}")

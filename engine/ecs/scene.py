@@ -53,7 +53,7 @@ class Scene:
     """A loaded scene.  Build with :func:`load_scene` (or ``Scene(desc)`` from a description)."""
 
     def __init__(self, desc: SceneDesc, assets: list[Path] | None = None,
-                 backend: str | None = None):
+                 backend: str | None = None, mipmaps: bool = True):
         retain_freed_memory()  # per-frame temporaries are reused, not faulted in every frame
         self.desc = desc
         self.path = desc.path
@@ -70,14 +70,20 @@ class Scene:
         # over the memory budget (with ``backend``'s texture copies when it is known): refused
         # before a model is parsed or an image decoded
         check_scene(cache.cost(desc), desc.path, backend)
-        with self.active():
-            builder = Builder(cache, self.meshes, self.textures)
-            player = builder.scene(desc)
-            #: models whose file is missing: warned about and left out
-            self.skipped_models = builder.skipped_models
-            self._rebuild()
-            self._camera = camera_component(desc.camera, player, self.bounds())
-            self.camera_entity = esper.create_entity(self._camera)
+        cache.prefetch_textures(mipmaps)  # decoded (and mipmapped) beside the building
+        try:
+            with self.active():
+                builder = Builder(cache, self.meshes, self.textures)
+                player = builder.scene(desc)
+                #: models whose file is missing: warned about and left out
+                self.skipped_models = builder.skipped_models
+                self._rebuild()
+                self._camera = camera_component(desc.camera, player, self.bounds())
+                self.camera_entity = esper.create_entity(self._camera)
+        except BaseException:
+            cache.finish(cancel=True)
+            raise
+        cache.finish()  # no thread outlives the load
         if self._camera.player is not None:  # where the window's camera starts it, for renders
             self.set_player_matrix(player_placement(self._camera))
         self.systems = sorted((system(self) for system in DEFAULT_SYSTEMS),
@@ -279,7 +285,7 @@ class Scene:
 
 
 def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
-               backend: str | None = None) -> Scene:
+               backend: str | None = None, mipmaps: bool = True) -> Scene:
     """Read an XML world file and build its Scene.
 
     ``strict``: what would be a warning is an error, also while building (a missing texture,
@@ -288,25 +294,28 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
     ``backend``: the backend that will draw it, when known: its copies of the textures count
     in the memory budget checked before loading.
 
+    ``mipmaps``: the textures' mip levels are made while the scene is built (on a thread of
+    their own, ready for the first upload); False for a scene that will not be drawn.
+
     Raises:
         FormatError: the XML, an included file or a model file is broken or missing (the
             message names file:line:col).
     """
     with collector_paused():
-        return _load_scene(path, assets, strict, backend)
+        return _load_scene(path, assets, strict, backend, mipmaps)
 
 
-def _load_scene(path, assets, strict: bool, backend) -> Scene:
+def _load_scene(path, assets, strict: bool, backend, mipmaps: bool) -> Scene:
     from engine.io.scene_xml import read_scene
 
     desc = read_scene(path, strict=strict, assets=assets)
     if not strict:
-        return Scene(desc, assets=assets, backend=backend)
+        return Scene(desc, assets=assets, backend=backend, mipmaps=mipmaps)
     logger, seen = logging.getLogger("engine"), KeptWarnings()
     propagate, logger.propagate = logger.propagate, False
     logger.addHandler(seen)
     try:
-        scene = Scene(desc, assets=assets, backend=backend)
+        scene = Scene(desc, assets=assets, backend=backend, mipmaps=mipmaps)
     finally:
         logger.removeHandler(seen)
         logger.propagate = propagate

@@ -103,14 +103,33 @@ def _decode_within_limits(img, path: Path):
     return img.convert("RGBA").resize(size, Image.Resampling.BOX)
 
 
+def _levels_of(decoded) -> None:
+    """The prefetch's second job: the mip levels of the image ``decoded`` (a Future of it),
+    kept for the backends' upload (engine.core.mipmaps.levels_ahead)."""
+    from engine.core.mipmaps import levels_ahead
+
+    if decoded.exception() is None:
+        levels_ahead(decoded.result())
+
+
 class AssetCache:
-    """Resolved path -> loaded resource, for one scene."""
+    """Resolved path -> loaded resource, for one scene.
+
+    ``prefetch_textures`` decodes the scene's images, and makes their mip levels, on a thread
+    of its own while the caller builds the scene: Pillow's decoder and numpy's array passes
+    release the GIL, so on two cores the solar system's twelve textures cost its first frame
+    little of their 0.3 s.  Only images the loader would keep as they are (no downscale, which
+    warns) are prefetched; a failure to decode is raised where ``texture`` asks for it, as
+    before."""
 
     def __init__(self, search: list[Path] | None = None):
         self.search = [Path(p) for p in (search or [])]
         self._meshes: dict[str, object] = {}
         self._textures: dict[str, np.ndarray | None] = {}
         self._keys: dict[tuple[Path, str], tuple[Path, str]] = {}
+        self._plain: dict[str, Path] = {}   # key -> path of images decoded at their own size
+        self._decoding: dict[str, object] = {}  # key -> Future of read_texture
+        self._pool = None
 
     def _resolve(self, ref: AssetRef) -> tuple[Path, str]:
         """(path, canonical key) of ``ref``; the same (folder, text) is looked up once."""
@@ -146,7 +165,30 @@ class AssetCache:
                         table[key] = os.path.getsize(path)
                     else:
                         table[key], cost.decode_pixels[key] = texture_pixels(path)
+                        if 0 < table[key] == cost.decode_pixels[key]:
+                            self._plain[key] = path
         return cost
+
+    def prefetch_textures(self, levels: bool = True) -> None:
+        """Start decoding the images ``cost`` found, then (``levels``) making their mip levels
+        (see the class docstring); ``finish`` waits for it."""
+        if not self._plain or self._pool is not None:
+            return
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="textures")
+        for key, path in self._plain.items():
+            self._decoding[key] = self._pool.submit(read_texture, path)
+        if levels:
+            for key in self._plain:  # the levels after every image: texture() waits less
+                self._pool.submit(_levels_of, self._decoding[key])
+
+    def finish(self, cancel: bool = False) -> None:
+        """Wait for the prefetch thread to end (``cancel``: after what it is doing now, for a
+        scene that failed to load).  Nothing it made is lost; nothing runs after the load."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=cancel)
+            self._pool = None
 
     def mesh(self, ref: AssetRef):
         """(canonical path, MeshData).  Raises FormatError (missing file or bad model)."""
@@ -167,8 +209,10 @@ class AssetCache:
                 self._textures[key] = None
             return key, None
         if key not in self._textures:
+            decoding = self._decoding.pop(key, None)
             try:
-                self._textures[key] = read_texture(path)
+                self._textures[key] = (decoding.result() if decoding is not None
+                                       else read_texture(path))
             except FormatError as exc:
                 where = f"{ref.pos}: " if ref.pos else ""
                 log.warning("%stexture %s: %s; using the fallback texture", where, path, exc.message)
