@@ -16,8 +16,8 @@ user starts it, until the window's first frame is drawn (its "first frame" line)
     textures      decoding the images
     scene         building the esper world and its arrays (less models and textures)
     paths         the path chunks and their finest level
-    window        opening the pyglet window (--window)
-    panel         starting the Menu panel (imgui; --window)
+    window        importing pyglet.window and opening the window (--window)
+    panel         starting the Menu panel (imgui; --window; after the first frame now)
     frame         build_frame less the paths: culling, batches, levels of detail
     upload        the backend's start and upload (mipmaps included) less shader compiles
     shaders       compiling the GL programs
@@ -92,6 +92,7 @@ if sys.argv[5] == "window":  # engine run, as a user starts it, until its first 
     timed(panel, "MenuPanel", "panel")
     timed(panel, "available", "panel")
     timed(app_mod, "_choose_backend", "window")  # the window's own GL context for moderngl
+    timed(app_mod, "make_window_class", "window")  # importing pyglet.window opens the display
     import engine.window.hud as hud
     timed(hud.TextOverlays, "init_overlays", "hud")
     timed(hud.TextOverlays, "draw_text_overlays", "hud")

@@ -502,6 +502,29 @@ def test_panel_modes_time_slider_pause_and_speed(window_class, close_scene):
         win.close()
 
 
+def test_the_panel_starts_after_the_first_frame(window_class, scene, monkeypatch):
+    """Importing imgui and making the panel's font atlas is no part of the first frame: that
+    frame draws the scene alone (no panel, no text HUD, whose label loads a font), and the
+    panel is there from the second frame on."""
+    _panel_or_skip()
+    from engine.window import panel
+
+    started = []
+    monkeypatch.setattr(panel, "MenuPanel",
+                        lambda win, real=panel.MenuPanel: started.append(win.frames_drawn)
+                        or real(win))
+    win = open_window(window_class, scene, "soft", visible=False)
+    try:
+        assert win.panel is None and started == []
+        win.dispatch_event("on_draw")
+        assert started == [1] and win.panel is not None
+        assert win._hud is None  # the text HUD was never made
+        win.dispatch_event("on_draw")
+        assert started == [1] and "Menu" in win.panel.rects  # drawn from frame 2 on
+    finally:
+        win.close()
+
+
 def test_without_imgui_the_text_hud_says_how_to_get_the_panel(window_class, scene, monkeypatch):
     from engine.window import panel
 
@@ -652,6 +675,8 @@ def test_the_panels_input_maps_pyglets_keys_and_imports_no_pyopengl(tmp_path):
               "scene = ball_scene(Path(sys.argv[1]), \"<world><window width='64' height='48'/>"
               "<group><models><model file='ball.3d' name='b'/></models></group></world>\")\n"
               "win = make_window_class()(scene, 'soft', visible=False)\n"
+              "win._enable_event_queue = False\n"
+              "win.dispatch_event('on_draw')  # the first frame: then the panel starts\n"
               "assert win.panel is not None, win.panel_note\n"
               "win.dispatch_event('on_draw')\n"
               "print(sorted(m for m in sys.modules if m == 'OpenGL' or m.startswith('OpenGL.')))\n"

@@ -104,16 +104,27 @@ def make_window_class():
             self.screenshots = screenshots or Path(".")
             self.fps, self.frames_drawn, self.fps_samples = 0.0, 0, []
             self._frames, self._fps_clock, self._shots = 0, time.perf_counter(), 0
-            hint = menu.available() if panel else ""
-            self.panel = None
-            if panel and not hint:
+            self.panel, self.panel_note = None, ""
+            self._panel_due = panel  # started once the first frame is drawn (_start_panel)
+            self.init_overlays("")
+            gl_error()  # set-up's own flags are not the first frame's fault
+
+        def _start_panel(self) -> None:
+            """The Menu panel, started once the first frame is drawn: importing imgui and
+            making its font atlas (about 0.1 s) is nothing the first frame needs, which shows
+            neither the panel nor the text HUD.  Without imgui, or when it fails, the text HUD
+            says how to get it, and stderr why."""
+            self._panel_due = False
+            hint = menu.available()
+            if not hint:
                 try:
                     self.panel = menu.MenuPanel(self)
                 except Exception as exc:  # noqa: BLE001 - the text HUD instead, said why
                     hint = f"the Menu panel failed to start ({type(exc).__name__}: {exc})"
-            self.init_overlays(menu.INSTALL_HINT if hint else "")
-            self.panel_note = hint
-            gl_error()  # set-up's own flags are not the first frame's fault
+            if hint:
+                self.panel_hint, self.panel_note = menu.INSTALL_HINT, hint
+                print(f"engine: {hint.split(': ')[0]}; showing the text HUD", file=sys.stderr)
+            gl_error()  # its set-up's flags are not the next frame's fault
 
         def backend_label(self) -> str:
             return self._backend.name if self._backend is not None else self.backend_name
@@ -144,13 +155,16 @@ def make_window_class():
             if self.panel is not None:  # hidden, it still takes its events (nothing queues up)
                 self.panel.draw(self.fps, self.backend_label(), self.message,
                                 shown=self.show_hud)
-            self.draw_text_overlays(with_hud=self.show_hud and self.panel is None)
+            self.draw_text_overlays(with_hud=self.show_hud and self.panel is None
+                                    and not self._panel_due)
             self.check_gl("drawing the HUD")
             if self.frames_drawn == 1 and self.print_fps:
                 pyglet.gl.glFinish()  # drawn, not only queued
                 age = process_seconds()
                 if age is not None:
                     print(f"first frame {age:.2f} s after the process started", flush=True)
+            if self._panel_due:
+                self._start_panel()
 
         def _count_frame(self) -> None:
             """The FPS counter: frames over each second of wall time."""
@@ -217,9 +231,6 @@ def run(scene, backend: str = "gl", quit_after: float | None = None,
     window.set_vsync(vsync)
     window.print_fps = print_fps
     print(f"engine: {window.backend_note}", file=sys.stderr)
-    if window.panel_note:
-        print(f"engine: {window.panel_note.split(': ')[0]}; showing the text HUD",
-              file=sys.stderr)
     pyglet.clock.schedule(window.step)  # every frame: motion as smooth as the frame rate
     def quit(dt):
         window.close()
