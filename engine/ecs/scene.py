@@ -294,7 +294,7 @@ def load_scene(path, assets: list[Path] | None = None, strict: bool = False,
     ``backend``: the backend that will draw it, when known: its copies of the textures count
     in the memory budget checked before loading.
 
-    ``mipmaps``: the textures' mip levels are made while the scene is built (on a thread of
+    ``mipmaps``: the textures' mip levels are made while the scene is built (on threads of
     their own, ready for the first upload); False for a scene that will not be drawn.
 
     Raises:

@@ -115,7 +115,7 @@ def _levels_of(decoded) -> None:
 class AssetCache:
     """Resolved path -> loaded resource, for one scene.
 
-    ``prefetch_textures`` decodes the scene's images, and makes their mip levels, on a thread
+    ``prefetch_textures`` decodes the scene's images, and makes their mip levels, on threads
     of its own while the caller builds the scene: Pillow's decoder and numpy's array passes
     release the GIL, so on two cores the solar system's twelve textures cost its first frame
     little of their 0.3 s.  Only images the loader would keep as they are (no downscale, which
@@ -146,10 +146,12 @@ class AssetCache:
         found is left out here and reported when it is loaded."""
         from engine.io.budget import texture_pixels
 
-        cost, stack = AssetCost(), list(desc.groups)
+        # the groups in the builder's order (each group's models, then its children): the
+        # prefetch decodes the images in the order they are asked for
+        cost, stack = AssetCost(), list(reversed(desc.groups))
         while stack:
             group = stack.pop()
-            stack.extend(group.children)
+            stack.extend(reversed(group.children))
             for model in group.models:
                 refs = [(model.file, cost.model_bytes)]
                 if model.texture is not None:
@@ -176,7 +178,12 @@ class AssetCache:
             return
         from concurrent.futures import ThreadPoolExecutor
 
-        self._pool = ThreadPoolExecutor(1, thread_name_prefix="textures")
+        from engine.core.cores import machine_cores
+
+        # two even on two cores: one decodes while the other waits for the GIL (the solar
+        # system's load 0.64 -> 0.56 s; more threads slowed the building thread down)
+        self._pool = ThreadPoolExecutor(min(4, max(2, machine_cores())),
+                                        thread_name_prefix="textures")
         for key, path in self._plain.items():
             self._decoding[key] = self._pool.submit(read_texture, path)
         if levels:

@@ -77,6 +77,10 @@ def make_window_class():
     """The pyglet Window subclass (built on demand: importing pyglet opens the display)."""
     import moderngl
     import pyglet
+
+    # no hidden "shadow" window and GL context made when pyglet.window is imported (90 ms
+    # of the first frame): the scene's window has the one context everything here uses
+    pyglet.options["shadow_window"] = False
     from pyglet.window import key
 
     class SceneWindow(InputHandler, FramePresenter, TextOverlays, ViewState,
