@@ -24,7 +24,6 @@ import os
 import re
 
 import numpy as np
-from lxml import etree
 
 from engine.core.errors import FormatError, SourcePos
 from engine.io.inputs import open_input, read_at_most
@@ -52,6 +51,9 @@ _BULK_TAGS = ("group", "model", "texture", "light", "camera", "world")
 
 def _parser() -> etree.XMLParser:
     # One parser per document: lxml parsers are not thread-safe, and they are cheap to make.
+    # lxml is imported here, not with the module: a scene read from the cache needs none of it
+    from lxml import etree
+
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
                            dtd_validation=False, huge_tree=False, remove_comments=True,
                            remove_pis=True)
@@ -105,6 +107,8 @@ def parse_xml(data: bytes, name: str) -> etree._Element:
         raise FormatError(f"XML document is too large (the limit is {MAX_XML_BYTES // _MIB} MiB)",
                           SourcePos(name))
     _refuse_doctype(data, name)
+    from lxml import etree
+
     try:
         root = etree.fromstring(data, _parser())
     except etree.XMLSyntaxError as exc:
