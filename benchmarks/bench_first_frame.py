@@ -13,7 +13,8 @@ user starts it, until the window's first frame is drawn (its "first frame" line)
     imports       engine, numpy, lxml, moderngl (and pyglet, the CLI) ... up to a scene's code
     XML           read_scene: parse and check the world file (SceneDesc)
     models        reading the .3d files (each once)
-    textures      decoding the images
+    textures      decoding the images on the main thread (the prefetch's threads decode
+                  beside the stages: the main thread's waits for them are in "scene")
     scene         building the esper world and its arrays (less models and textures)
     paths         the path chunks and their finest level
     window        importing pyglet.window and opening the window (--window)
@@ -42,15 +43,20 @@ SOLAR = (Path(__file__).resolve().parents[2] / "shared" / "seed-project" / "sola
 _CHILD = r"""
 import json, sys, time
 start = time.perf_counter()
-with open("/proc/self/stat", "rb") as stat:  # the interpreter's start-up: before any import
-    ticks = int(stat.read().rsplit(b")", 1)[1].split()[19])
 import os
-spent = {"start-up": time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")}
+def process_seconds():  # by the kernel's clock (engine.core.console's, kept here: any engine)
+    with open("/proc/self/stat", "rb") as stat:
+        ticks = int(stat.read().rsplit(b")", 1)[1].split()[19])
+    return time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+spent = {"start-up": process_seconds()}  # the interpreter's own, before any import
 active = []
 
+import threading
 def timed(owner, name, stage):
     inner = getattr(owner, name)
     def wrapper(*args, **kwargs):
+        if threading.current_thread() is not threading.main_thread():
+            return inner(*args, **kwargs)  # the texture prefetch's: beside the stages
         t0 = time.perf_counter()
         active.append(stage)
         try:
@@ -82,7 +88,6 @@ timed(frame_mod, "build_frame", "frame")
 timed(offscreen, "backend_for", "upload")
 timed(moderngl.Context, "program", "shaders")
 path, backend, width, height = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-from engine.core.console import process_seconds
 if sys.argv[5] == "window":  # engine run, as a user starts it, until its first frame is drawn
     timed(offscreen, "build_frame", "frame")  # offscreen.render_frame's own reference
     timed(present.FramePresenter, "draw_scene", "draw")
@@ -98,9 +103,9 @@ if sys.argv[5] == "window":  # engine run, as a user starts it, until its first 
     timed(hud.TextOverlays, "draw_text_overlays", "hud")
     first = {}
     def first_frame():  # called once, as the first frame's line is printed
-        first.update(spent, total=process_seconds(), imports=imports)
+        first.update(spent, total=real_seconds(), imports=imports)
         return first["total"]
-    app_mod.process_seconds = first_frame
+    real_seconds, app_mod.process_seconds = app_mod.process_seconds, first_frame
     cli.main(["run", path, "--backend", backend, "--size", f"{width}x{height}", "--print-fps",
               "--quit-after", "0.3"])
     print(json.dumps(first))
