@@ -150,8 +150,8 @@ _BLOCK = 1 << 15
 def _horner(columns: list[np.ndarray], owner: np.ndarray, lt: np.ndarray) -> np.ndarray:
     """(V, 3) float64 ((c0 t + c1) t + c2) t + c3 with c_j = columns[j][owner], t = lt, in
     blocks into the output itself: gathering whole (V, 3) coefficient arrays made fresh
-    temporaries of the output's size, whose first touch (page faults) was most of the first
-    frame's 0.1-0.15 s for the solar system's finest level (now 0.035 s)."""
+    temporaries of the output's size, whose first touch (page faults) was most of the cost on
+    a first frame: the solar system's sampling there 0.18-0.22 -> 0.08-0.09 s."""
     pts = np.empty((len(owner), 3))
     scratch = np.empty((min(_BLOCK, len(owner)), 3))
     for a in range(0, len(owner), _BLOCK):

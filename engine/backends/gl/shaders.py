@@ -8,9 +8,9 @@ light's kind is a constant, so its branches fold away when compiling (llvmpipe r
 of a branch for every pixel); ``specular`` 0 leaves out the highlight and its pow when no
 material of the batch shines: 10-15 % of the frame of a hundred matte spheres.  Phong lights
 each fragment, Gouraud each vertex (with the same function) and interpolates the colours.
-``shared``: every instance of the batch has one material, given as uniforms, instead of 13 per-instance
-attributes fetched for each vertex and passed on as flat varyings (llvmpipe: a fifth of the
-frame of a thousand spheres).  ``ids``: the entity id is fetched, passed on and written to a
+``shared``: every instance of the batch has one material, given as uniforms, instead of 13
+per-instance attributes fetched for each vertex and passed on as flat varyings (llvmpipe: a
+fifth of the frame of a thousand spheres).  ``ids``: the entity id is fetched, passed on and written to a
 second target only in the programs that draw the id target (read_ids), 5-10 % of a frame of a
 thousand spheres.
 """

@@ -10,8 +10,8 @@ the raster threads -- one core of two -- had nothing to do.  A glFlush after eve
 drawing thread go on with the next piece.  The same triangles are drawn in the same order into
 the same framebuffer, so the pixels are the same; only the start of their rasterization moves.
 Measured interleaved on 2 cores, 512x512, camera turning (bench_panda3d's scenes): the Stanford
-bunny 13.3 -> 9.5 ms a frame (one draw, cut into index ranges), grids of spheres likewise cut
-between instances (``InstanceBuffers`` gives a batch as pieces of whole instances).
+bunny 12.6 -> 9.5 ms a frame (one draw, cut into index ranges), 100 spheres 13.5 -> 11.7 ms
+(cut between instances: ``InstanceBuffers`` gives a batch as pieces of whole instances).
 
 Other drivers queue and overlap work themselves: for them ``pieces_of`` is unbounded and no
 flush is made.
