@@ -1,7 +1,7 @@
 """The project against panda3d on the same content, with an orbiting camera, on this machine's GL.
 
     python benchmarks/bench_panda3d.py [--frames 200] [--size 512x512] [--grids 100,1000,4000]
-                                       [--panda-python PATH]
+                                       [--panda-python PATH] [--rounds N]
 
 Scenes: the original project's Stanford bunny (``../shared/seed-project/scenes/bunny.xml``,
 skipped without ``../shared``) and grids of N spheres (``generator sphere 1 32 16``, 960
@@ -11,7 +11,7 @@ arrays, so both draw the same triangles from the same camera.  Both turn the cam
 a frame about its lookAt point and read every frame back to memory (the project's
 ``engine bench --orbit 0.5``; panda3d an offscreen buffer with ``RTMCopyRam``), per-pixel lit
 (``setShaderAuto``), at the same size.  The table gives the median frame time after 10 frames
-of warm-up.  The project draws with its default levels of detail; panda3d has none, so it draws
+of warm-up (with ``--rounds N``: the two run N times in turn, and each one's median of those).  The project draws with its default levels of detail; panda3d has none, so it draws
 every sphere whole.  One node per model, as each model is one entity here.
 
 panda3d runs in its own environment (it is no dependency of the project): ``--panda-python``,
@@ -199,6 +199,9 @@ def main() -> None:
     parser.add_argument("--size", default="512x512")
     parser.add_argument("--grids", default="100,1000,4000")
     parser.add_argument("--panda-python", default=None)
+    parser.add_argument("--rounds", type=int, default=1, metavar="N",
+                        help="run the two N times in turn per scene and give each one's median "
+                             "(a VM's speed drifts between runs)")
     parser.add_argument("--look", type=Path, default=None, metavar="DIR",
                         help="also write each scene's first frame from both, to compare by eye")
     args = parser.parse_args()
@@ -219,8 +222,6 @@ def main() -> None:
         for label, path in scenes:
             arrays = tmp / "scene.npz"
             _export(path, size, arrays)
-            ours = bench(path, "gl", args.frames + WARM_UP, size, orbit_deg=ORBIT_DEG,
-                         readback=True)
             look = []
             if args.look is not None:
                 from engine.ecs.scene import load_scene
@@ -231,15 +232,22 @@ def main() -> None:
                 save_image(render(load_scene(path), 0.0, size, backend="gl"),
                            args.look / f"{stem}.project.png")
                 look = [str(args.look / f"{stem}.panda3d.png")]
-            done = subprocess.run([python, str(side), str(arrays), str(args.frames),
-                                   str(size[0]), str(size[1]), *look], check=True,
-                                  capture_output=True, text=True)
-            panda = json.loads(done.stdout.strip().splitlines()[-1])
-            rows.append((label, ours["frame_ms_median"], panda["frame_ms_median"]))
-            print(f"  {label:16s} project {ours['frame_ms_median']:7.2f} ms   panda3d "
-                  f"{panda['frame_ms_median']:7.2f} ms", file=sys.stderr)
+            mine, theirs = [], []
+            for _ in range(max(1, args.rounds)):
+                ours = bench(path, "gl", args.frames + WARM_UP, size, orbit_deg=ORBIT_DEG,
+                             readback=True)
+                done = subprocess.run([python, str(side), str(arrays), str(args.frames),
+                                       str(size[0]), str(size[1]), *look], check=True,
+                                      capture_output=True, text=True)
+                panda = json.loads(done.stdout.strip().splitlines()[-1])
+                mine.append(ours["frame_ms_median"])
+                theirs.append(panda["frame_ms_median"])
+            rows.append((label, float(np.median(mine)), float(np.median(theirs))))
+            print(f"  {label:16s} project {' '.join(f'{v:.2f}' for v in mine)} ms   panda3d "
+                  f"{' '.join(f'{v:.2f}' for v in theirs)} ms", file=sys.stderr)
     print(f"\nmedian frame time, camera turning {ORBIT_DEG} deg a frame, {size[0]}x{size[1]}, "
-          f"every frame read back, {panda['renderer']}\n")
+          f"every frame read back, {panda['renderer']}; median of {max(1, args.rounds)} "
+          f"round{'s' * (args.rounds > 1)} in turn\n")
     print("| scene | project (gl) | panda3d | project / panda3d |")
     print("|---|---|---|---|")
     for label, mine, theirs in rows:
