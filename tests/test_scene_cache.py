@@ -191,3 +191,19 @@ def test_the_default_folder_follows_xdg(monkeypatch, tmp_path):
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     assert scene_cache.folder() == str(tmp_path / "home" / ".cache" / "cg-scene-engine"
                                        / "scenes")
+
+
+def test_ctrl_c_while_the_entry_is_written_drops_it_quietly(cache, tmp_path, monkeypatch):
+    """At exit the entry is pickled (0.2 s for the solar system); Ctrl-C then leaves no entry,
+    no temporary file and no traceback."""
+    read_scene(_world(tmp_path))
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scene_cache.hashlib, "blake2b",
+                        lambda *a, real=scene_cache.hashlib.blake2b, **k:
+                        interrupted() if a else real(*a, **k))
+    scene_cache.flush()  # returns: nothing raised
+    assert not _entries(cache) and not list(cache.glob(".*.tmp"))
+    assert scene_cache._pending == []

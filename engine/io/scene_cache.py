@@ -7,8 +7,8 @@ file of at least ``MIN_BYTES`` without includes, pickled, and uses it again when
 are read under the same name:
 
 - **Key**: BLAKE2b of the file's bytes, the name as given (the description's paths are
-  relative to it), ``strict``, the Python version and the reader's own source code (a changed
-  reader never reads an old entry).  A file with includes is not kept: its description also
+  relative to it), ``strict``, the Python and numpy versions and the reader's own source code
+  (a changed reader never reads an old entry).  A file with includes is not kept: its description also
   depends on the other files and on where they were found.
 - **Where**: ``$CGENGINE_SCENE_CACHE`` (a folder, or ``off``), else
   ``$XDG_CACHE_HOME/cg-scene-engine/scenes``, else ``~/.cache/cg-scene-engine/scenes``; at most
@@ -101,21 +101,27 @@ def keep(name: str, data: bytes, strict: bool, desc) -> None:
 
 
 def flush() -> None:
-    """Write the waiting entry, if any (errors are logged at debug level)."""
+    """Write the waiting entry, if any (errors are logged at debug level; Ctrl-C while it is
+    written at exit drops it, without a traceback)."""
     while _pending:
         place, key, desc = _pending.pop()
         try:
             _write(place, key, desc)
         except (OSError, pickle.PicklingError, RecursionError, TypeError, MemoryError) as exc:
             log.debug("scene cache: not written in %s (%s)", place, exc)
+        except KeyboardInterrupt:
+            _pending.clear()
+            return
 
 
 # ---------------------------------------------------------------------- key and trust
 
 def _key(name: str, data: bytes, strict: bool) -> str:
     h = hashlib.blake2b(digest_size=20)
-    for part in (_reader(), sys.version.encode(), name.encode("utf-8", "surrogateescape"),
-                 b"strict" if strict else b"lenient"):
+    import numpy
+
+    for part in (_reader(), sys.version.encode(), numpy.__version__.encode(),
+                 name.encode("utf-8", "surrogateescape"), b"strict" if strict else b"lenient"):
         h.update(len(part).to_bytes(8, "little"))
         h.update(part)
     h.update(data)
