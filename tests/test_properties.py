@@ -89,3 +89,42 @@ def test_vertex_normals_of_a_mesh_near_the_float_limit_stay_finite():
     assert np.isfinite(n).all() and np.allclose(np.linalg.norm(n, axis=1), 1.0)
     parse_obj("v 0 0 0\nv 0 0 0\nvt 0.5 0.5\nvn 0 0 1\nf 1 2 3\nf 1/1/1 2/1/1 3/1/1\n"
               "v 1e308 1e308 1e308\n")
+
+
+_STEP = st.one_of(
+    st.builds(lambda v: ("T", v), st.lists(st.floats(-1e6, 1e6), min_size=3, max_size=3)),
+    st.builds(lambda a, v: ("R", a, v), st.floats(-720, 720),
+              st.lists(st.floats(-10, 10), min_size=3, max_size=3)),
+    st.builds(lambda v: ("S", v), st.lists(st.floats(-100, 100), min_size=3, max_size=3)),
+    st.builds(lambda p: ("timed", p), st.floats(0.1, 100)),
+)
+
+
+@given(st.lists(st.lists(_STEP, max_size=7), max_size=12))
+@settings(max_examples=150, deadline=None)
+def test_batched_step_factors_are_the_step_by_step_products(lists):
+    """animation.all_factors makes every static run's matrix in batches; each must be, bit for
+    bit, the product of its steps' matrices in order (``static_step_matrix`` one at a time)."""
+    from engine.core.steps import Rotate, Scale, TimedRotate, Translate
+    from engine.core.transforms import static_step_matrix
+    from engine.ecs.animation import all_factors
+
+    make = {"T": lambda v: Translate(v), "R": lambda a, v: Rotate(a, v),
+            "S": lambda v: Scale(v), "timed": lambda p: TimedRotate(p, (0.0, 1.0, 0.0))}
+    step_lists = [tuple(make[s[0]](*s[1:]) for s in steps) for steps in lists]
+    for steps, factors in zip(step_lists, all_factors(step_lists)):
+        expected, run = [], None
+        for step in steps:
+            if isinstance(step, TimedRotate):
+                expected += [np.eye(4) if run is None else run, step]
+                run = None
+            else:
+                m = static_step_matrix(step)
+                run = m if run is None else run @ m
+        expected.append(np.eye(4) if run is None else run)
+        assert len(factors) == len(expected)
+        for got, want in zip(factors, expected):
+            if isinstance(want, np.ndarray):
+                assert np.array_equal(got, want, equal_nan=True)
+            else:
+                assert got is want

@@ -51,6 +51,26 @@ def rotations(angles: np.ndarray, axes: np.ndarray) -> np.ndarray:
     return out
 
 
+def static_step_matrices(steps: list) -> np.ndarray:
+    """(N, 4, 4) the matrices of static Translate, Rotate or Scale steps, each kind made in
+    one batch (the same values as ``static_step_matrix`` one step at a time)."""
+    where: dict = {Translate: [], Rotate: [], Scale: []}
+    for i, step in enumerate(steps):
+        kind = next((k for k in where if isinstance(step, k)), None)
+        if kind is None:
+            raise TypeError(f"not a static step: {step!r}")
+        where[kind].append(i)
+    out = np.empty((len(steps), 4, 4))
+    if where[Translate]:
+        out[where[Translate]] = translations([steps[i].offset for i in where[Translate]])
+    if where[Rotate]:
+        out[where[Rotate]] = rotations(np.radians([steps[i].angle_deg for i in where[Rotate]]),
+                                       [steps[i].axis for i in where[Rotate]])
+    if where[Scale]:
+        out[where[Scale]] = scalings([steps[i].factors for i in where[Scale]])
+    return out
+
+
 def static_step_matrix(step) -> np.ndarray:
     """The (4, 4) matrix of a static Translate, Rotate or Scale step."""
     if isinstance(step, Translate):

@@ -23,7 +23,9 @@ import numpy as np
 from engine.core.curves import CurveSet, phases
 from engine.core.normals import directions
 from engine.core.steps import CurveTranslate, GrowScale, TimedRotate, TimedScale, is_timed
-from engine.core.transforms import identities, rotations, scalings, static_step_matrix, translations
+from engine.core.transforms import (
+    identities, rotations, scalings, static_step_matrices, static_step_matrix, translations,
+)
 
 _KINDS = (TimedRotate, CurveTranslate, TimedScale, GrowScale)
 
@@ -123,7 +125,7 @@ class AnimationProgram:
     def __init__(self, rows: np.ndarray, step_lists: list[tuple]):
         rows = np.asarray(rows, dtype=np.int64)
         tables = self.tables = _Tables()
-        factors = [_factors(steps) for steps in step_lists]
+        factors = all_factors(step_lists)
         ids = [[tables.add(f[j]) for j in range(1, len(f), 2)] for f in factors]
         tables.freeze()
         single = [i for i, f in enumerate(factors)
@@ -246,15 +248,34 @@ def _all_identity(mats: np.ndarray) -> bool:
 
 def _factors(steps: tuple) -> list:
     """[S0, T1, S1, ..., Tk, Sk]: static runs as (4, 4) matrices, timed steps as themselves."""
-    out, acc = [], np.eye(4)
-    for step in steps:
-        if is_timed(step):
-            out += [acc, step]
-            acc = np.eye(4)
-        else:
-            acc = acc @ static_step_matrix(step)
-    out.append(acc)
-    return out
+    return all_factors([steps])[0]
+
+
+def all_factors(step_lists: list) -> list[list]:
+    """``_factors`` of every step list, the static steps' matrices made in one batch per kind
+    and per position in their run (a scene of 4000 animated groups made 8000 identities and
+    4000 single matrices one call at a time).  Each run is the product of its steps in order,
+    as before: its first step's matrix itself, then each next one multiplied on the right."""
+    runs: list[list] = []   # the static steps of every run, all lists' runs in a row
+    shapes: list[list] = []  # per list: run numbers (int) and timed steps, in order
+    for steps in step_lists:
+        shape, run = [], []
+        for step in steps:
+            if is_timed(step):
+                shape += [len(runs), step]
+                runs.append(run)
+                run = []
+            else:
+                run.append(step)
+        shape.append(len(runs))
+        runs.append(run)
+        shapes.append(shape)
+    matrices = identities(len(runs))
+    for k in range(max((len(run) for run in runs), default=0)):
+        rows = [r for r, run in enumerate(runs) if len(run) > k]
+        made = static_step_matrices([runs[r][k] for r in rows])
+        matrices[rows] = made if k == 0 else matrices[rows] @ made
+    return [[matrices[x] if type(x) is int else x for x in shape] for shape in shapes]
 
 
 def static_local(steps: tuple) -> np.ndarray:
