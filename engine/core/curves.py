@@ -86,11 +86,12 @@ class CurveSet:
         # Each loop stored again with wrap-around padding, P[N-1], P[0..N-1], P[0], P[1], so the
         # four control points of segment s are the 4 consecutive rows from padded_start + s:
         # one gather of (4, 3) windows, no modulo.
-        if loops:
-            pad = [np.concatenate([p[-1:], p, p[:2]]) for p in
-                   (np.asarray(p, np.float64).reshape(-1, 3) for p in loops)]
-            self._padded = np.concatenate(pad)
-            self._padded_start = np.concatenate([[0], np.cumsum(self.counts + 3)[:-1]])
+        if loops:  # gathered in one pass (a loop at a time was 4000 small concatenations)
+            width = self.counts + 3
+            self._padded_start = np.concatenate([[0], np.cumsum(width)[:-1]])
+            place = np.arange(int(width.sum())) - np.repeat(self._padded_start, width)
+            size = np.repeat(self.counts, width)
+            self._padded = self.points[np.repeat(self.offsets, width) + (place - 1) % size]
             self._windows = np.lib.stride_tricks.sliding_window_view(self._padded, (4, 3))[:, 0]
         else:
             self._padded_start = np.zeros(0, np.int64)
@@ -208,9 +209,10 @@ class _Frames:
 
     def __init__(self, curves: CurveSet, aligned: np.ndarray):
         self.aligned = aligned
-        counts, offsets = curves.counts[aligned], curves.offsets[aligned]
-        self.bent = np.flatnonzero([np.ptp(curves.points[o:o + n, 1]) > 0
-                                    for o, n in zip(offsets.tolist(), counts.tolist())])
+        y = curves.points[:, 1]  # every loop's height range at once (loops are contiguous)
+        rises = (np.maximum.reduceat(y, curves.offsets) - np.minimum.reduceat(y, curves.offsets)
+                 if len(curves) else np.zeros(0))
+        self.bent = np.flatnonzero(rises[aligned] > 0)
         curve = aligned[self.bent]
         self.samples = curves.counts[curve] * FRAME_SAMPLES_PER_SEGMENT
         b, s_max = len(curve), int(self.samples.max(initial=0))
