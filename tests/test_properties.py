@@ -128,3 +128,21 @@ def test_batched_step_factors_are_the_step_by_step_products(lists):
                 assert np.array_equal(got, want, equal_nan=True)
             else:
                 assert got is want
+
+
+@given(st.lists(st.integers(4, 40), min_size=1, max_size=30), st.integers(0, 2**31))
+@settings(max_examples=60, deadline=None)
+def test_curve_windows_are_each_loops_wrapped_control_points(sizes, seed):
+    """CurveSet pads every loop as P[N-1], P[0..N-1], P[0], P[1] in one gather: each
+    segment's window is its four control points, indices taken modulo the loop."""
+    from engine.core.curves import CurveSet
+
+    rng = np.random.default_rng(seed)
+    loops = [rng.normal(size=(n, 3)) for n in sizes]
+    curves = CurveSet(loops, np.ones(len(loops)))
+    for i, loop in enumerate(loops):
+        n = len(loop)
+        for seg in range(n):
+            window = curves._windows[curves._padded_start[i] + seg]
+            assert np.array_equal(window, loop[[(seg - 1) % n, seg, (seg + 1) % n,
+                                                (seg + 2) % n]])
