@@ -246,16 +246,12 @@ def _all_identity(mats: np.ndarray) -> bool:
     return bool(np.array_equal(mats, np.broadcast_to(np.eye(4), mats.shape)))
 
 
-def _factors(steps: tuple) -> list:
-    """[S0, T1, S1, ..., Tk, Sk]: static runs as (4, 4) matrices, timed steps as themselves."""
-    return all_factors([steps])[0]
-
-
 def all_factors(step_lists: list) -> list[list]:
-    """``_factors`` of every step list, the static steps' matrices made in one batch per kind
-    and per position in their run (a scene of 4000 animated groups made 8000 identities and
-    4000 single matrices one call at a time).  Each run is the product of its steps in order,
-    as before: its first step's matrix itself, then each next one multiplied on the right."""
+    """Per step list [S0, T1, S1, ..., Tk, Sk]: its static runs as (4, 4) matrices, its timed
+    steps as themselves.  The static steps' matrices are made in one batch per kind and per
+    position in their run (a scene of 4000 animated groups made 8000 identities and 4000
+    single matrices one call at a time); each run is the product of its steps in order, its
+    first step's matrix itself, then each next one multiplied on the right."""
     runs: list[list] = []   # the static steps of every run, all lists' runs in a row
     shapes: list[list] = []  # per list: run numbers (int) and timed steps, in order
     for steps in step_lists:

@@ -8,8 +8,8 @@ are read under the same name:
 
 - **Key**: BLAKE2b of the file's bytes, the name as given (the description's paths are
   relative to it), ``strict``, the Python and numpy versions and the reader's own source code
-  (a changed reader never reads an old entry).  A file with includes is not kept: its description also
-  depends on the other files and on where they were found.
+  (a changed reader never reads an old entry).  A file with includes is not kept: its
+  description also depends on the other files and on where they were found.
 - **Where**: ``$CGENGINE_SCENE_CACHE`` (a folder, or ``off``), else
   ``$XDG_CACHE_HOME/cg-scene-engine/scenes``, else ``~/.cache/cg-scene-engine/scenes``; at most
   ``MAX_ENTRIES`` files, the least recently used removed first.
