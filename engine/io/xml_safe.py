@@ -49,16 +49,6 @@ _IS_NAME_CHAR[list(_NAME_CHARS)] = True
 _BULK_TAGS = ("group", "model", "texture", "light", "camera", "world")
 
 
-def _parser() -> etree.XMLParser:
-    # One parser per document: lxml parsers are not thread-safe, and they are cheap to make.
-    # lxml is imported here, not with the module: a scene read from the cache needs none of it
-    from lxml import etree
-
-    return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                           dtd_validation=False, huge_tree=False, remove_comments=True,
-                           remove_pis=True)
-
-
 def read_xml_bytes(path: str | os.PathLike, pos: SourcePos | None = None,
                    what: str = "scene file") -> bytes:
     """The bytes of an XML file, refusing more than :data:`MAX_XML_BYTES`.
@@ -107,10 +97,15 @@ def parse_xml(data: bytes, name: str) -> etree._Element:
         raise FormatError(f"XML document is too large (the limit is {MAX_XML_BYTES // _MIB} MiB)",
                           SourcePos(name))
     _refuse_doctype(data, name)
+    # lxml is imported here, not with the module: a scene read from the cache needs none of it.
+    # One parser per document: lxml parsers are not thread-safe, and they are cheap to make.
     from lxml import etree
 
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
+                             dtd_validation=False, huge_tree=False, remove_comments=True,
+                             remove_pis=True)
     try:
-        root = etree.fromstring(data, _parser())
+        root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as exc:
         _refuse_doctype(data, name, whole=True)
         line, column = exc.position if exc.position else (0, 0)

@@ -78,8 +78,9 @@ def make_window_class():
     import moderngl
     import pyglet
 
-    # no hidden "shadow" window and GL context made when pyglet.window is imported (90 ms
-    # of the first frame): the scene's window has the one context everything here uses
+    # no hidden "shadow" window and GL context made when pyglet.window is imported: the
+    # scene's window has the one context everything here uses (20-50 ms to the first frame;
+    # the import itself is 90 ms shorter, but the window's own context then costs more)
     pyglet.options["shadow_window"] = False
     from pyglet.window import key
 
