@@ -301,6 +301,37 @@ def test_gl_paths_light_the_soft_backends_pixels_and_leave_their_depth(orbits, g
     assert drawn_as == ["direct"] * 3 + ["cached"] * 2
 
 
+@pytest.mark.parametrize("color", [(0.3, 0.6, 0.1), (1.0, 0.5, 0.0), (0.999, 0.002, 0.5)])
+def test_gl_paths_store_the_colours_rgba8_bytes(orbits, gl, monkeypatch, color):
+    """The compute pass stores the path colour as one 32-bit word into the RGBA8 texture: the
+    bytes GL's own float-to-unorm8 conversion gives (a clear of that colour here), at the
+    pixels the soft backend lights."""
+    import moderngl
+
+    from engine.backends.gl.paths import packed_rgba8
+    from engine.ecs import frame as ecs_frame
+
+    monkeypatch.setattr(ecs_frame, "CURVE_COLOR", color)
+    scene = load_scene(orbits)
+    frame = next(_path_views(scene, 1))
+    target, soft = backend_for(scene, "gl", 320, 240), backend_for(scene, "soft", 320, 240)
+    target.draw(frame)
+    soft.draw(frame)
+    ctx = moderngl.create_standalone_context(backend="egl")
+    try:
+        texture = ctx.texture((1, 1), 4)
+        fbo = ctx.framebuffer([texture])
+        fbo.clear(*color, 1.0)
+        cleared = np.frombuffer(texture.read(), np.uint8)
+    finally:
+        ctx.release()
+    assert (np.array([packed_rgba8(color)], np.uint32).view(np.uint8) == cleared).all()
+    image, reference = target.read_color(), soft.read_color()
+    on_path = (reference == cleared[:3]).all(axis=2)
+    assert on_path.sum() > 500
+    assert ((image == cleared[:3]).all(axis=2) != on_path).sum() <= 2
+
+
 def test_gl_paths_with_standard_depth(orbits, gl, monkeypatch):
     """Without glClipControl the passes clip to GL's [-w, w] depth range and test against its
     depth: the same picture and read-back depth as reversed Z."""

@@ -47,9 +47,9 @@ uniform uint chunk_count, chunk_offset;  // this dispatch's records: [offset, co
 #if DEPTH_OUT
 layout(r32ui, binding = 0) uniform uimage2D path_depth;
 #else
-layout(rgba8, binding = 0) uniform writeonly image2D color_image;
+layout(r32ui, binding = 0) uniform writeonly uimage2D color_image;  // RGBA8 texels, whole
 uniform sampler2D scene_depth;
-uniform vec4 color;
+uniform uint color;  // the path colour's four bytes
 #endif
 
 vec3 to_screen(vec4 q) {  // x right, y down (the soft backend's rows), window depth
@@ -111,7 +111,7 @@ void chord(vec4 p0, vec4 p1) {
   #else
         if (z <= texelFetch(scene_depth, p, 0).r)
   #endif
-            imageStore(color_image, p, color);
+            imageStore(color_image, p, uvec4(color));
 #endif
     }
 }
@@ -131,6 +131,18 @@ void main() {
     }
 }
 """
+
+#: GL's enum for 32-bit unsigned one-channel texels, the view the colour texture is stored through
+GL_R32UI = 0x8236
+
+
+def packed_rgba8(color) -> int:
+    """An opaque colour as the 32-bit word of its RGBA8 texel: each channel rounded to 8 bits
+    as GL converts a float to unorm8, the bytes in memory order."""
+    rgb = np.clip(np.asarray(color, np.float64)[:3], 0.0, 1.0)
+    texel = np.append(np.rint(rgb * 255.0), 255).astype(np.uint8)
+    return int(texel.view(np.uint32)[0])
+
 
 #: invocations per work group (the shaders' local_size_x)
 _GROUP = 64
@@ -222,8 +234,11 @@ class PathRaster:
             depth.compare_func = ""  # read as values
             depth.use(0)
             program["scene_depth"].value = 0
-            program["color"].value = (*(float(c) for c in draws[0].paths.color), 1.0)
-            color.bind_to_image(0, read=False, write=True)
+            program["color"].value = packed_rgba8(draws[0].paths.color)
+            # the RGBA8 texture bound as 32-bit words (GL's compatibility by size): a plain
+            # store per pixel, where an rgba8 image converts four floats each (a quarter of
+            # the pass on llvmpipe)
+            color.bind_to_image(0, read=False, write=True, format=GL_R32UI)
             self._passes(draws, frame, remap, program, color.size)
         return True
 
