@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from engine.core.camera import look_at, perspective
 from engine.core.curves import CurveSet
@@ -76,6 +78,49 @@ def test_every_level_follows_the_curve_within_its_error_and_chunks_join():
     assert (np.diff(paths.error, axis=1) >= 0).all()
     assert (paths.count[:, -1] - 1 <= CHUNK_SEGMENTS).all()
     assert (paths.count[:, -1] - 1).sum() == sum(len(p) for p in loops)
+
+
+def _choose_reference(spheres, view, projection, eye, height, lod):
+    """choose_levels as first written: every chunk through the (k, 6) frustum test and the
+    (k, K) level comparison."""
+    from engine.core.frustum import frustum_planes, spheres_in_frustum
+    from engine.core.paths import FLOAT32_SLACK, NEAR_PIXELS
+
+    inside = spheres_in_frustum(frustum_planes(projection @ view), spheres.centre,
+                                spheres.radius)
+    rel = spheres.centre - eye
+    depth = np.maximum(np.sqrt((rel * rel).sum(axis=1)) - spheres.radius, 0.0)
+    focal = 0.5 * height * abs(projection[1, 1])
+    rel = spheres.origin - eye
+    span = spheres.extent + np.sqrt((rel * rel).sum(axis=1))
+    near = depth < FLOAT32_SLACK * span * focal / NEAR_PIXELS
+    level = (spheres.error <= (PATH_PIXELS / (spheres.stretch * focal) * depth)[:, None]).sum(1) - 1
+    level = np.maximum(level, 0) if lod else np.zeros_like(level)
+    return spheres.chunks[inside], level[inside], near[inside]
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), distance=st.floats(0.5, 5000.0),
+       yaw=st.floats(0.0, 360.0), pitch=st.floats(-80.0, 80.0), lod=st.booleans())
+def test_choose_levels_matches_the_whole_array_formulation(seed, distance, yaw, pitch, lod):
+    """The column-by-column frustum test and the level looked up only where level 1 would do
+    choose what the plain formulation over every chunk and every level chooses."""
+    loops = _loops(seed % 50, n=5)
+    paths = build_levels(loops, np.ones(len(loops)), key="t")
+    n = len(paths.loop_centre)
+    rng = np.random.default_rng(seed)
+    loop = np.tile(np.eye(4), (n, 1, 1))
+    loop[:, :3, :3] *= rng.uniform(0.2, 3.0, (n, 1, 1))  # stretched frames too
+    frames = strip_frames(paths, loop, np.arange(n))
+    spheres = chunk_spheres(paths, np.arange(len(paths)), frames, paths.chunk_loop,
+                            stretch(frames))
+    a, b = np.radians(yaw), np.radians(pitch)
+    eye = distance * np.array([np.cos(b) * np.cos(a), np.sin(b), np.cos(b) * np.sin(a)])
+    view, proj = look_at(eye, (0.0, 0.0, 0.0)), perspective(60, 4 / 3, 0.1, 1e7)
+    got = choose_levels(paths, spheres, view, proj, eye, 768, lod)
+    want = _choose_reference(spheres, view, proj, eye, 768, lod)
+    for g, w in zip(got, want):
+        assert g.shape == w.shape and (g == w).all()
 
 
 def test_mixed_levels_join_without_gaps():

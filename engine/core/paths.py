@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.core.curves import CurveSet
-from engine.core.frustum import frustum_planes, spheres_in_frustum
+from engine.core.frustum import frustum_planes
 
 #: Largest gap between the finest drawn path and the exact curve, relative to the path's size:
 #: about 0.2 pixels for a path filling a 1000-pixel view.
@@ -314,24 +314,35 @@ def choose_levels(paths: PathLevels, spheres: ChunkSpheres, view: np.ndarray,
     """Per frame, of the chunks of ``spheres``: which are in the frustum (chunk indices), the
     level each is drawn at, and which of them are near (NEAR_PIXELS: to transform on the
     CPU).  The perspective scale comes from ``projection[1, 1]`` (cot(fov / 2)), so nothing
-    else about the camera is needed."""
+    else about the camera is needed.  Every frame of a moving camera pays this for every
+    static chunk (the solar system's 32 000), so the frustum test runs plane by plane on the
+    coordinate columns, the rest only on the chunks inside, and the coarser levels' errors
+    are looked at only where the first coarser level would do."""
     eye = np.asarray(eye, np.float64)
-    inside = spheres_in_frustum(frustum_planes(projection @ view), spheres.centre,
-                                spheres.radius)
-    rel = spheres.centre - eye
+    x, y, z = spheres.centre[:, 0], spheres.centre[:, 1], spheres.centre[:, 2]
+    radius = spheres.radius
+    inside = radius >= 0  # spheres_in_frustum's test, without its (k, 6) temporaries
+    for a, b, c, d in frustum_planes(projection @ view):
+        inside &= x * a + y * b + z * c + d >= -radius
+    sel = np.flatnonzero(inside)
+    rel = spheres.centre[sel] - eye
     depth = np.sqrt(np.einsum("ij,ij->i", rel, rel))
-    depth -= spheres.radius
+    depth -= radius[sel]
     np.maximum(depth, 0.0, out=depth)  # the distance from the camera to the sphere
     focal = 0.5 * height * abs(projection[1, 1])  # pixels per unit of size at unit depth
     # float32 puts a vertex within FLOAT32_SLACK x (its loop's size + the loop's offset from the
     # camera) of its place: the float32 strips are relative to the loop's centre
-    rel = spheres.origin - eye
-    span = spheres.extent + np.sqrt(np.einsum("ij,ij->i", rel, rel))
+    rel = spheres.origin[sel] - eye
+    span = spheres.extent[sel] + np.sqrt(np.einsum("ij,ij->i", rel, rel))
     near = depth < FLOAT32_SLACK * span * focal / NEAR_PIXELS
-    which = spheres.chunks[inside]
-    if not lod:
-        return which, np.zeros(len(which), np.int64), near[inside]
-    # the largest error allowed, in loop units; the levels' errors grow with the level index
-    allowed = PATH_PIXELS / (spheres.stretch * focal) * depth
-    level = (spheres.error <= allowed[:, None]).sum(axis=1) - 1
-    return which, np.maximum(level[inside], 0), near[inside]
+    which = spheres.chunks[sel]
+    level = np.zeros(len(sel), np.int64)
+    if not lod or spheres.error.shape[1] < 2:
+        return which, level, near
+    # the largest error allowed, in loop units; the levels' errors grow with the level index,
+    # so a chunk whose level 1 is too coarse is drawn at level 0
+    allowed = PATH_PIXELS / (spheres.stretch[sel] * focal) * depth
+    coarser = np.flatnonzero(spheres.error[sel, 1] <= allowed)
+    if len(coarser):
+        level[coarser] = (spheres.error[sel[coarser]] <= allowed[coarser, None]).sum(axis=1) - 1
+    return which, level, near
