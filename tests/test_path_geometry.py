@@ -5,6 +5,7 @@ against their CPU fallback."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -452,3 +453,56 @@ def test_gl_paths_split_dispatches_past_the_work_group_limit(tmp_path, gl, monke
     per_level = [int((d.level == k).sum()) for d in frame.paths for k in np.unique(d.level)]
     assert max(per_level) > 64 and len(runs) == sum(-(-n // 64) for n in per_level)
     assert np.array_equal(target.read_color(), whole)
+
+
+@settings(max_examples=80, deadline=None)
+@given(n=st.integers(0, 3000), regions=st.integers(1, 5), group=st.sampled_from([1, 8, 64]))
+def test_interleave_deals_whole_work_groups_from_each_run_in_turn(n, regions, group):
+    """gl/paths.interleave: every chunk once; each work group from one run of the order, in
+    the order's own order; consecutive work groups from different runs while they last."""
+    from engine.backends.gl.paths import interleave
+
+    order = np.random.default_rng(n).permutation(n)
+    dealt = interleave(order, regions, group)
+    assert sorted(dealt.tolist()) == sorted(order.tolist())
+    if regions == 1 or n <= group:
+        assert (dealt == order).all()
+        return
+    runs = np.array_split(order, regions)
+    run_of = np.empty(n, np.int64)
+    position = np.empty(n, np.int64)
+    for k, run in enumerate(runs):
+        run_of[run], position[run] = k, np.arange(len(run))
+    # blocks are cut per run, so a run's last block may be short: walk them run by run
+    blocks, i = [], 0
+    while i < n:
+        k = run_of[dealt[i]]
+        j = i
+        while j < n and j - i < group and run_of[dealt[j]] == k:
+            j += 1
+        blocks.append((k, dealt[i:j]))
+        i = j
+    for k, block in blocks:
+        assert len(block) <= group and (np.diff(position[block]) == 1).all()  # consecutive
+    first = [k for k, _ in blocks[:regions]]
+    assert first == list(range(regions))  # one work group from each run in turn
+
+
+def test_cpu_driver_threads_follow_lp_num_threads(gl, monkeypatch):
+    import moderngl
+
+    from engine.backends.gl.submit import cpu_driver_threads, is_cpu_driver
+
+    ctx = moderngl.create_standalone_context(backend="egl")
+    try:
+        if not is_cpu_driver(ctx):
+            assert cpu_driver_threads(ctx) == 1
+            return
+        monkeypatch.setenv("LP_NUM_THREADS", "3")
+        assert cpu_driver_threads(ctx) == 3
+        monkeypatch.setenv("LP_NUM_THREADS", "junk")
+        assert cpu_driver_threads(ctx) >= 1
+        monkeypatch.delenv("LP_NUM_THREADS")
+        assert cpu_driver_threads(ctx) == len(os.sched_getaffinity(0))
+    finally:
+        ctx.release()

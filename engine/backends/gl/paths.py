@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from engine.backends.gl.submit import cpu_driver_threads
 from engine.core.frame import paths_clip_matrices
 
 PATH_COMPUTE = """
@@ -150,6 +151,22 @@ _GROUP = 64
 _DISPATCH_GROUPS = 65535
 
 
+def interleave(order: np.ndarray, regions: int, group: int = _GROUP) -> np.ndarray:
+    """``order`` (chunks that come near each other in space) cut into ``regions`` runs and
+    dealt out a work group from each in turn.  A CPU driver runs consecutive work groups on
+    its threads at once; chunks in space order put two threads on the same pixels, whose
+    cache lines then bounce between the cores at every store (the belt of the solar system:
+    every pixel lit 40 times).  Dealt out, the threads work in different runs, and a work
+    group still holds neighbouring chunks.  (llvmpipe, 2 threads: the pass 31-33 -> 27-30 ms;
+    a random order, 51 ms.)"""
+    if regions <= 1 or len(order) <= group:
+        return order
+    runs = np.array_split(order, regions)
+    blocks = max(-(-len(run) // group) for run in runs)
+    dealt = [run[b * group:(b + 1) * group] for b in range(blocks) for run in runs]
+    return np.concatenate(dealt)
+
+
 class PathRaster:
     """The compute passes (colour, and depth on request) for one context and depth
     convention, and the buffers they keep: each level's points, the loops' matrices."""
@@ -161,6 +178,7 @@ class PathRaster:
         self._paths = None       # the PathLevels uploaded
         self._levels: dict = {}  # level -> its points' storage buffer
         self._matrices = None    # per-loop clip matrices, rewritten each draw
+        self._regions = cpu_driver_threads(ctx)  # work groups that run at once (interleave)
 
     @property
     def reversed(self) -> bool:
@@ -206,7 +224,7 @@ class PathRaster:
             self._matrices.write(data.tobytes())
             self._matrices.bind_to_storage_buffer(1)
             for level in np.unique(draw.level).tolist():
-                sel = np.flatnonzero(draw.level == level)
+                sel = interleave(np.flatnonzero(draw.level == level), self._regions)
                 chunks = draw.which[sel]
                 records = np.zeros((len(sel), 4), np.uint32)
                 records[:, 0] = draw.paths.first[chunks, level]

@@ -20,6 +20,7 @@ flush is made.
 from __future__ import annotations
 
 import ctypes
+import os
 
 #: triangles binned between two flushes (bunny and sphere grids: 4-16 thousand are equally
 #: good; a flush costs llvmpipe a scene set-up and a hand-over to its threads)
@@ -41,6 +42,18 @@ def is_cpu_driver(ctx) -> bool:
     """Whether ``ctx`` draws with one of Mesa's CPU drivers (llvmpipe, softpipe)."""
     renderer = str(ctx.info.get("GL_RENDERER", "")).lower()
     return "llvmpipe" in renderer or "softpipe" in renderer
+
+
+def cpu_driver_threads(ctx) -> int:
+    """How many threads one of Mesa's CPU drivers rasterizes and runs compute work groups on
+    (LP_NUM_THREADS, else one per CPU this process may run on); 1 for any other driver."""
+    if not is_cpu_driver(ctx):
+        return 1
+    try:
+        return max(int(os.environ["LP_NUM_THREADS"]), 1)
+    except (KeyError, ValueError):
+        return max(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                   else os.cpu_count() or 1, 1)
 
 
 class Submitter:
