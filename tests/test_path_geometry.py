@@ -506,3 +506,30 @@ def test_cpu_driver_threads_follow_lp_num_threads(gl, monkeypatch):
         assert cpu_driver_threads(ctx) == len(os.sched_getaffinity(0))
     finally:
         ctx.release()
+
+
+@pytest.mark.parametrize("count", [0, 1, 4014])
+def test_paths_clip_matrices_are_the_products_with_the_camera_taken_out(count):
+    """paths_clip_matrices, computed as one product of the transposes: P V (frame - eye) for
+    every loop, to float32's rounding, and its transpose C-contiguous (the GPU's buffer)."""
+    from types import SimpleNamespace
+
+    from engine.core.depth import depth_projection
+
+    rng = np.random.default_rng(count)
+    frames = np.tile(np.eye(4), (count, 1, 1))
+    frames[:, :3, :3] = rng.normal(size=(count, 3, 3))
+    frames[:, :3, 3] = rng.uniform(-1e4, 1e4, (count, 3))
+    eye = rng.uniform(-1e4, 1e4, 3)
+    view = look_at(eye, eye + rng.normal(size=3))
+    frame = SimpleNamespace(view=view, projection=perspective(60, 4 / 3, 0.5, 1e5),
+                            camera_position=eye)
+    got = paths_clip_matrices(frame, frames)
+    rotation = view.copy()
+    rotation[:3, 3] = 0.0
+    local = frames.copy()
+    local[:, :3, 3] -= eye
+    want = depth_projection(frame.projection) @ rotation @ local
+    assert got.shape == (count, 4, 4) and got.dtype == np.float32
+    assert np.allclose(got, want, rtol=1e-6, atol=1e-6 * np.abs(want).max(initial=1.0))
+    assert got.transpose(0, 2, 1).flags["C_CONTIGUOUS"]
