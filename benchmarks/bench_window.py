@@ -26,7 +26,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,12 +51,15 @@ def _drag(env: dict, stop: threading.Event) -> None:
 
     xdotool("mousemove", "500", "380")
     xdotool("mousedown", "1")
-    step = 0
+    sweep = 0
     try:
+        # one xdotool process per sweep of 50 steps (its own sleeps between them): a process
+        # per step, 60 a second, took a sixth of this 2-core machine from the engine measured
         while not stop.is_set():
-            xdotool("mousemove_relative", "--", "6" if (step // 50) % 2 == 0 else "-6", "0")
-            step += 1
-            time.sleep(1 / 60)
+            step = ["mousemove_relative", "--", "6" if sweep % 2 == 0 else "-6", "0",
+                    "sleep", f"{1 / 60:.4f}"]
+            xdotool(*(step * 50))
+            sweep += 1
     finally:
         xdotool("mouseup", "1")
 

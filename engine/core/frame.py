@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from engine.core.depth import REVERSED_Z, depth_projection
+from engine.core.transforms import cofactor3
 
 POLYGON_MODES = ("auto", "fill", "line")
 #: "phong" lights every fragment (SEED_FEATURES.md 4.6, the original engine's shaders);
@@ -86,6 +87,16 @@ class Batch:
     #: both layers of a two-sided surface: back faces culled even with culling off (each layer
     #: shows its own side; both at one depth would z-fight)
     two_sided: bool = False
+    #: (n, 3, 3) the models' normal matrices (transforms.cofactor3), made for all of a frame's
+    #: batches in one call (eleven calls of a few hundred each cost the solar system 2 ms a
+    #: frame); None: not made, see :meth:`normal_matrices`
+    normals: np.ndarray | None = None
+
+    def normal_matrices(self) -> np.ndarray:
+        """``normals``, or cofactor3 of the models' 3x3 parts where they were not given."""
+        if self.normals is None:
+            self.normals = cofactor3(self.models[:, :3, :3])
+        return self.normals
 
 
 @dataclass(slots=True)

@@ -17,7 +17,7 @@ from engine.core.normals import directions
 from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres, stretch,
                                strip_frames)
 from engine.core.steps import CurveTranslate, is_timed
-from engine.core.transforms import static_step_matrix
+from engine.core.transforms import cofactor3, static_step_matrix
 from engine.core.zorder import spatial_order
 
 AXIS_LENGTH = 100_000.0
@@ -262,14 +262,14 @@ def _batches(scene, visible, mesh, tex, materials) -> list[Batch]:
     cuts = np.flatnonzero((np.diff(mesh) != 0) | (np.diff(tex) != 0)) + 1
     batches = []
     ends = [0, *cuts.tolist(), len(visible)] if len(visible) else [0]
+    world = arrays.world[arrays.model_group[visible]]
+    normals = cofactor3(world[:, :3, :3])  # every batch's at once
     for start, stop in zip(ends[:-1], ends[1:]):
         models = visible[start:stop]
         handle = int(mesh[start])
-        batches.append(Batch(handle, int(tex[start]),
-                             arrays.world[arrays.model_group[models]],
-                             materials[models],
+        batches.append(Batch(handle, int(tex[start]), world[start:stop], materials[models],
                              arrays.model_entity[models].astype(np.uint32),
-                             scene.meshes.two_sided[handle]))
+                             scene.meshes.two_sided[handle], normals[start:stop]))
     return batches
 
 

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.core.transforms import cofactor3
-
 # (attribute, format, bytes) of the per-vertex and per-instance buffers
 VERTEX_FIELDS = [("in_position", "3f", 12), ("in_normal", "3f", 12), ("in_uv", "2f", 8)]
 INSTANCE_FIELDS = [("m_col0", "4f", 16), ("m_col1", "4f", 16), ("m_col2", "4f", 16),
@@ -70,7 +68,7 @@ class InstanceBuffers:
             models = batch.models
             records = np.zeros(count, RECORD)
             records["m"] = models.transpose(0, 2, 1).reshape(-1, 16)  # column-major
-            records["n"] = cofactor3(models[:, :3, :3]).transpose(0, 2, 1).reshape(-1, 9)
+            records["n"] = batch.normal_matrices().transpose(0, 2, 1).reshape(-1, 9)
             records["k"] = batch.materials
             records["id"] = batch.ids
         records["m"][:, 12:15] = batch.models[:, :3, 3] - eye  # camera-relative, from float64

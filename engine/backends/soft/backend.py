@@ -26,7 +26,6 @@ from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import (BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix,
                                paths_clip_matrices)
 from engine.core.paths import transform_rows
-from engine.core.transforms import cofactor3
 
 log = logging.getLogger("engine.backends")
 
@@ -241,7 +240,8 @@ class SoftBackend(Backend):
         var = np.zeros((len(m), v, 8))
         var[..., _POS] = rel
         if mesh.normals is not None:
-            var[..., _NRM] = np.einsum("nij,vj->nvi", cofactor3(m[:, :3, :3]), mesh.normals)
+            var[..., _NRM] = np.einsum("nij,vj->nvi", batch.normal_matrices()[lo:hi],
+                                       mesh.normals)
         if self._gouraud:  # light the vertices; their colours take the position/normal slots
             flat = var.reshape(-1, 8)
             lit, specular = vertex_colors(flat[:, _POS], flat[:, _NRM],
