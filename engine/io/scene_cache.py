@@ -36,8 +36,9 @@ import io
 import logging
 import os
 import pickle
-import stat
 import sys
+
+from engine.io.disk_cache import cache_folder, private, prune, read_entry, remove, write_entry
 
 log = logging.getLogger("engine.io")
 
@@ -57,11 +58,7 @@ _pending: list = []  # [(folder, key, desc)]: the entry written at exit
 
 def folder() -> str | None:
     """The cache folder (not made yet), or None when the cache is off."""
-    given = os.environ.get("CGENGINE_SCENE_CACHE")
-    if given is not None:
-        return None if given.strip().lower() in ("", "off", "0", "no") else given
-    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(home, "cg-scene-engine", "scenes")
+    return cache_folder("CGENGINE_SCENE_CACHE", "scenes")
 
 
 def lookup(name: str, data: bytes, strict: bool):
@@ -73,14 +70,14 @@ def lookup(name: str, data: bytes, strict: bool):
     key = _key(name, data, strict)
     path = os.path.join(place, key + _SUFFIX)
     try:
-        if not _private(place):
+        if not private(place):
             return None
         desc = _read(path)
     except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError,
             TypeError, ValueError, IndexError, RecursionError, MemoryError) as exc:
         log.debug("scene cache: %s not used (%s)", path, exc)
         if not isinstance(exc, FileNotFoundError):
-            _remove(path)
+            remove(path)
         return None
     for text in desc.warnings:
         log.warning("%s", text)
@@ -141,73 +138,24 @@ def _reader() -> bytes:
     return _reader_digest
 
 
-def _private(place: str) -> bool:
-    """Whether ``place`` is a folder of this user's that no one else may write."""
-    info = os.stat(place)
-    return (stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid()
-            and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH))
-
-
-def _remove(path: str) -> None:
-    try:
-        os.unlink(path)
-    except OSError:
-        pass
-
-
 # ---------------------------------------------------------------------- reading and writing
 
+def _digest(payload) -> bytes:
+    return hashlib.blake2b(payload, digest_size=_DIGEST).digest()
+
+
 def _read(path: str):
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
-    handle = os.open(path, flags | getattr(os, "O_NONBLOCK", 0))  # a FIFO is never waited on
-    with os.fdopen(handle, "rb") as entry:
-        info = os.fstat(entry.fileno())
-        if not stat.S_ISREG(info.st_mode) or info.st_uid != os.getuid():
-            raise ValueError("not a regular file of this user's")
-        blob = entry.read()
-    if not blob.startswith(_MAGIC) or len(blob) < len(_MAGIC) + _DIGEST:
-        raise ValueError("not a scene cache entry")
-    digest, payload = blob[len(_MAGIC):len(_MAGIC) + _DIGEST], blob[len(_MAGIC) + _DIGEST:]
-    if hashlib.blake2b(payload, digest_size=_DIGEST).digest() != digest:
-        raise ValueError("its digest does not match")
-    desc = pickle.loads(payload)
-    os.utime(path)  # recently used
+    desc = pickle.loads(read_entry(path, _MAGIC, _digest))
     return desc
 
 
 def _write(place: str, key: str, desc) -> None:
-    os.makedirs(place, mode=0o700, exist_ok=True)
-    if not _private(place):
-        raise OSError(f"{place} is not a private folder of this user's")
     buffer = io.BytesIO()
     pickler = pickle.Pickler(buffer, pickle.HIGHEST_PROTOCOL)
     pickler.dispatch_table = _dispatch_table()
     pickler.dump(desc)
-    payload = buffer.getvalue()
-    temporary = os.path.join(place, f".{key}.{os.getpid()}.tmp")
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
-    handle = os.open(temporary, flags, 0o600)
-    try:
-        with os.fdopen(handle, "wb") as entry:
-            entry.write(_MAGIC)
-            entry.write(hashlib.blake2b(payload, digest_size=_DIGEST).digest())
-            entry.write(payload)
-        os.replace(temporary, os.path.join(place, key + _SUFFIX))
-    except BaseException:
-        _remove(temporary)
-        raise
-    _prune(place)
-
-
-def _prune(place: str) -> None:
-    """At most MAX_ENTRIES entries: the least recently used go first."""
-    entries = []
-    with os.scandir(place) as found:
-        for entry in found:
-            if entry.name.endswith(_SUFFIX) and entry.is_file(follow_symlinks=False):
-                entries.append((entry.stat(follow_symlinks=False).st_mtime, entry.path))
-    for _, path in sorted(entries)[:-MAX_ENTRIES]:
-        _remove(path)
+    write_entry(place, key + _SUFFIX, _MAGIC, buffer.getbuffer(), _digest)
+    prune(place, _SUFFIX, MAX_ENTRIES)
 
 
 _TABLE: dict | None = None

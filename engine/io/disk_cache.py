@@ -1,0 +1,100 @@
+"""What the on-disk caches (scene_cache: parsed world files; texture_cache: decoded images and
+their mip levels) share: where they live, which folders and files they trust, and how an entry
+is written and read back whole or not at all.
+
+An entry is ``magic``, a digest of the payload, the payload.  It is written to a temporary file
+of its own (O_EXCL, mode 0600) and renamed into place, so a reader never sees half of one; it
+is read only from a folder of this user's that nobody else may write, only when it is a regular
+file of this user's (not followed through a symlink, a FIFO never waited on), and only when its
+digest matches.  A folder is pruned to a number of entries and of bytes, the least recently
+used first (reading an entry marks it used).
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+
+
+def cache_folder(variable: str, name: str) -> str | None:
+    """The folder named by the environment ``variable`` (None when it says ``off``), else
+    ``$XDG_CACHE_HOME/cg-scene-engine/<name>``, else ``~/.cache/cg-scene-engine/<name>``
+    (not made yet)."""
+    given = os.environ.get(variable)
+    if given is not None:
+        return None if given.strip().lower() in ("", "off", "0", "no") else given
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(home, "cg-scene-engine", name)
+
+
+def private(place: str) -> bool:
+    """Whether ``place`` is a folder of this user's that no one else may write."""
+    info = os.stat(place)
+    return (stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid()
+            and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH))
+
+
+def remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def read_entry(path: str, magic: bytes, digest) -> memoryview:
+    """The payload of the entry at ``path``, checked with ``digest`` (payload -> bytes).
+    Raises OSError or ValueError when it is missing, not a regular file of this user's, not an
+    entry of this kind, or damaged."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+    handle = os.open(path, flags | getattr(os, "O_NONBLOCK", 0))  # a FIFO is never waited on
+    with os.fdopen(handle, "rb") as entry:
+        info = os.fstat(entry.fileno())
+        if not stat.S_ISREG(info.st_mode) or info.st_uid != os.getuid():
+            raise ValueError("not a regular file of this user's")
+        blob = memoryview(entry.read())
+    size = len(digest(b""))
+    if blob[:len(magic)] != magic or len(blob) < len(magic) + size:
+        raise ValueError("not an entry of this cache")
+    stored, payload = blob[len(magic):len(magic) + size], blob[len(magic) + size:]
+    if digest(payload) != stored:
+        raise ValueError("its digest does not match")
+    os.utime(path)  # recently used
+    return payload
+
+
+def write_entry(place: str, name: str, magic: bytes, payload, digest) -> None:
+    """Write ``payload`` (bytes-like) as the entry ``name`` of the folder ``place`` (made,
+    private, when missing).  Raises OSError when the folder is not private or the disk says
+    no; nothing half-written is left."""
+    os.makedirs(place, mode=0o700, exist_ok=True)
+    if not private(place):
+        raise OSError(f"{place} is not a private folder of this user's")
+    temporary = os.path.join(place, f".{name}.{os.getpid()}.tmp")
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+    handle = os.open(temporary, flags, 0o600)
+    try:
+        with os.fdopen(handle, "wb") as entry:
+            entry.write(magic)
+            entry.write(digest(payload))
+            entry.write(payload)
+        os.replace(temporary, os.path.join(place, name))
+    except BaseException:
+        remove(temporary)
+        raise
+
+
+def prune(place: str, suffix: str, entries: int, size: int | None = None) -> None:
+    """Keep at most ``entries`` entries (names ending in ``suffix``) and ``size`` bytes of
+    them in ``place``: the least recently used go first."""
+    found = []
+    with os.scandir(place) as listing:
+        for entry in listing:
+            if entry.name.endswith(suffix) and entry.is_file(follow_symlinks=False):
+                info = entry.stat(follow_symlinks=False)
+                found.append((info.st_mtime, info.st_size, entry.path))
+    found.sort(reverse=True)  # the most recently used first
+    total = 0
+    for rank, (_, nbytes, path) in enumerate(found):
+        total += nbytes
+        if rank >= entries or (size is not None and total > size):
+            remove(path)
