@@ -7,8 +7,10 @@ from pathlib import Path
 
 import pytest
 
-# the parsed-scene cache stays out of the user's home; tests of it give it a folder of their own
+# the parsed-scene and texture caches stay out of the user's home; tests of them give them a
+# folder of their own
 os.environ["CGENGINE_SCENE_CACHE"] = "off"
+os.environ["CGENGINE_TEXTURE_CACHE"] = "off"
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 

@@ -70,16 +70,35 @@ def levels_ahead(image: np.ndarray) -> None:
     """Make ``image``'s levels now (on a thread of the caller's), for ``mip_levels`` to give
     back for as long as the image lives; a ``mip_levels`` call meanwhile waits for them
     instead of making them twice.  ``image`` is made read-only: the levels stay its levels."""
-    import weakref
-    from concurrent.futures import Future
-
-    key, levels = id(image), Future()
-    image.setflags(write=False)
-    _KNOWN[key] = (weakref.ref(image, lambda _, key=key: _KNOWN.pop(key, None)), levels)
+    known = _KNOWN.get(id(image))
+    if known is not None and known[0]() is image:
+        return  # made already, or read back with the image (engine.io.texture_cache)
+    levels = _remember(image)
     try:
         levels.set_result(_make_levels(image))
     except BaseException as exc:  # said where the levels are asked for
         levels.set_exception(exc)
+
+
+def known_levels(image: np.ndarray, levels: list[np.ndarray]) -> None:
+    """``levels`` are ``image``'s (as ``mip_levels`` would make them: read back from the
+    texture cache), for ``mip_levels`` to give back for as long as the image lives."""
+    _remember(image).set_result(list(levels))
+
+
+def _remember(image: np.ndarray):
+    """A Future of ``image``'s levels, in _KNOWN while the image lives; the image made
+    read-only: the levels stay its levels."""
+    import weakref
+    from concurrent.futures import Future
+
+    key, levels = id(image), Future()
+    if image.flags.writeable:
+        image.setflags(write=False)
+    # the table bound now: the callback may run at exit, after the module's globals are gone
+    _KNOWN[key] = (weakref.ref(image, lambda _, key=key, known=_KNOWN: known.pop(key, None)),
+                   levels)
+    return levels
 
 
 def mip_levels(image: np.ndarray) -> list[np.ndarray]:

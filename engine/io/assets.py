@@ -103,6 +103,23 @@ def _decode_within_limits(img, path: Path):
     return img.convert("RGBA").resize(size, Image.Resampling.BOX)
 
 
+def _fetch(path: Path, keep: bool) -> np.ndarray:
+    """read_texture through the texture cache (engine.io.texture_cache): an image read back
+    comes with its mip levels; one decoded here is kept (``keep``: its levels are wanted too)
+    to be written at the process's exit."""
+    from engine.io import texture_cache
+
+    key = texture_cache.key_of(path)
+    if key is not None:
+        image = texture_cache.lookup(key)
+        if image is not None:
+            return image
+    image = read_texture(path)
+    if key is not None and keep:
+        texture_cache.keep(key, image)
+    return image
+
+
 def _levels_of(decoded) -> None:
     """The prefetch's second job: the mip levels of the image ``decoded`` (a Future of it),
     kept for the backends' upload (engine.core.mipmaps.levels_ahead)."""
@@ -119,8 +136,9 @@ class AssetCache:
     of its own while the caller builds the scene: Pillow's decoder and numpy's array passes
     release the GIL, so on two cores the solar system's twelve textures cost its first frame
     little of their 0.3 s.  Only images the loader would keep as they are (no downscale, which
-    warns) are prefetched; a failure to decode is raised where ``texture`` asks for it, as
-    before."""
+    warns) are prefetched, through the texture cache (engine.io.texture_cache: an image whose
+    file was decoded before comes back with its levels, nothing decoded); a failure to decode
+    is raised where ``texture`` asks for it, as before."""
 
     def __init__(self, search: list[Path] | None = None):
         self.search = [Path(p) for p in (search or [])]
@@ -185,7 +203,7 @@ class AssetCache:
         self._pool = ThreadPoolExecutor(min(4, max(2, machine_cores())),
                                         thread_name_prefix="textures")
         for key, path in self._plain.items():
-            self._decoding[key] = self._pool.submit(read_texture, path)
+            self._decoding[key] = self._pool.submit(_fetch, path, levels)
         if levels:
             for key in self._plain:  # the levels after every image: texture() waits less
                 self._pool.submit(_levels_of, self._decoding[key])

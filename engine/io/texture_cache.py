@@ -1,0 +1,179 @@
+"""Decoded images and their mip levels kept on disk, keyed on the image file's content.
+
+Decoding the solar system's twelve JPEGs takes 0.16 s and making their mip levels 0.26 s of
+CPU: on two cores, about a fifth of its time to the first frame even on the prefetch threads
+(they take the cores the scene is built on).  Reading the same 36 MB back takes 0.02 s.  So an
+image the scene loader decodes at its own size (AssetCache's prefetch) is kept, with every mip
+level, and a later load of a file with the same bytes gets both without decoding anything:
+
+- **Key**: BLAKE2b of the file's bytes, the Pillow and numpy versions and the source of the
+  decoder and of the mip filter (engine.io.assets, engine.core.mipmaps): a changed decoder or
+  filter never reads an old entry.  The name is not part of it: the same image under two names
+  is kept once.
+- **Where**: ``$CGENGINE_TEXTURE_CACHE`` (a folder, or ``off``), else
+  ``$XDG_CACHE_HOME/cg-scene-engine/textures``, else ``~/.cache/cg-scene-engine/textures``; at
+  most ``MAX_BYTES`` and ``MAX_ENTRIES``, the least recently used removed first.
+- **Entry**: raw 8-bit arrays after a small JSON header of their shapes, checked with CRC-32
+  (a third of BLAKE2b's time on 3 MB; nothing in an entry is run, so a digest against tampering
+  buys nothing here, and the folder is trusted as the scene cache's is: engine.io.disk_cache).
+  A header whose sizes do not make the image's mip chain, or a payload of another length, is a
+  damaged entry: removed, and the image decoded again.
+- **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
+- Any failure to read or write the cache leaves the image decoded as usual (logged at debug
+  level only).
+"""
+
+from __future__ import annotations
+
+import atexit
+import hashlib
+import json
+import logging
+import sys
+import zlib
+
+import numpy as np
+
+from engine.io.disk_cache import cache_folder, private, prune, read_entry, remove, write_entry
+
+log = logging.getLogger("engine.io")
+
+MAX_ENTRIES = 256
+MAX_BYTES = 512 << 20
+_MAGIC = b"cgengine-texture 1\n"
+_SUFFIX = ".texture"
+#: the modules whose code decides the pixels an image file decodes and filters to
+_DECODER_MODULES = ("engine.io.assets", "engine.core.mipmaps")
+_code_digest: bytes | None = None
+_pending: list = []  # [(folder, key, image)]: entries written at exit
+
+
+def folder() -> str | None:
+    """The cache folder (not made yet), or None when the cache is off."""
+    return cache_folder("CGENGINE_TEXTURE_CACHE", "textures")
+
+
+def key_of(path) -> str | None:
+    """The key of the image file at ``path`` (None when the cache is off or the file cannot be
+    read; the decoder then says why)."""
+    if folder() is None:
+        return None
+    try:
+        with open(path, "rb") as handle:
+            content = hashlib.file_digest(handle, "blake2b")
+    except OSError:
+        return None
+    import PIL
+
+    h = hashlib.blake2b(digest_size=20)
+    for part in (_code(), PIL.__version__.encode(), np.__version__.encode(), content.digest()):
+        h.update(len(part).to_bytes(8, "little"))
+        h.update(part)
+    return h.hexdigest()
+
+
+def lookup(key: str) -> np.ndarray | None:
+    """The decoded image of entry ``key`` ((h, w, 4) uint8, bottom row first, read-only), its
+    mip levels known to engine.core.mipmaps; None on a miss or an unusable entry."""
+    place = folder()
+    if place is None:
+        return None
+    from os.path import join
+
+    path = join(place, key + _SUFFIX)
+    try:
+        if not private(place):
+            return None
+        levels = _levels(read_entry(path, _MAGIC, _crc))
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        log.debug("texture cache: %s not used (%s)", path, exc)
+        if not isinstance(exc, FileNotFoundError):
+            remove(path)
+        return None
+    from engine.core.mipmaps import known_levels
+
+    image = levels[0]
+    known_levels(image, [image[..., :3], *levels[1:]])
+    return image
+
+
+def keep(key: str, image: np.ndarray) -> None:
+    """Keep ``image`` (just decoded from the file of ``key``) with its mip levels, written at
+    the process's exit."""
+    place = folder()
+    if place is None:
+        return
+    if not _pending:
+        atexit.register(flush)
+    _pending.append((place, key, image))
+
+
+def flush() -> None:
+    """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
+    written at exit drops the rest, without a traceback)."""
+    from engine.core.mipmaps import mip_levels
+
+    written = set()
+    while _pending:
+        place, key, image = _pending.pop()
+        try:
+            levels = [np.ascontiguousarray(image), *mip_levels(image)[1:]]
+            header = json.dumps([list(level.shape) for level in levels]).encode()
+            payload = b"".join([len(header).to_bytes(4, "little"), header,
+                                *(level.tobytes() for level in levels)])
+            write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
+            written.add(place)
+        except (OSError, ValueError, MemoryError) as exc:
+            log.debug("texture cache: not written in %s (%s)", place, exc)
+        except KeyboardInterrupt:
+            _pending.clear()
+            return
+    for place in written:
+        try:
+            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
+        except OSError as exc:
+            log.debug("texture cache: %s not pruned (%s)", place, exc)
+
+
+# ---------------------------------------------------------------------- entries
+
+def _crc(payload) -> bytes:
+    return zlib.crc32(payload).to_bytes(4, "little")
+
+
+def _levels(payload: memoryview) -> list[np.ndarray]:
+    """The arrays of an entry's payload, read-only views of it; ValueError unless the header's
+    shapes are an RGBA image's and then its RGB mip chain, and fill the payload exactly."""
+    from engine.core.mipmaps import mip_sizes
+
+    size = int.from_bytes(payload[:4], "little")
+    shapes = json.loads(bytes(payload[4:4 + size]))
+    if not isinstance(shapes, list) or not shapes:
+        raise ValueError("no levels")
+    height, width, channels = (int(v) for v in shapes[0])
+    expected = [[height, width, 4]] + [[h, w, 3] for w, h in mip_sizes(width, height)[1:]]
+    if shapes != expected:
+        raise ValueError("its levels are not an image's mip chain")
+    offset, levels = 4 + size, []
+    for shape in shapes:
+        count = shape[0] * shape[1] * shape[2]
+        if offset + count > len(payload):
+            raise ValueError("shorter than its levels")
+        levels.append(np.frombuffer(payload, np.uint8, count, offset).reshape(shape))
+        offset += count
+    if offset != len(payload):
+        raise ValueError("longer than its levels")
+    return levels
+
+
+def _code() -> bytes:
+    """A digest of the decoder's and the mip filter's source, made once a process."""
+    global _code_digest
+    if _code_digest is None:
+        h = hashlib.blake2b(digest_size=20)
+        for module in _DECODER_MODULES:
+            __import__(module)
+            with open(sys.modules[module].__file__, "rb") as source:
+                h.update(source.read())
+        _code_digest = h.digest()
+    return _code_digest

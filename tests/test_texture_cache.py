@@ -1,0 +1,164 @@
+"""The texture cache (engine/io/texture_cache.py): a hit gives exactly the image and the mip
+levels decoding and filtering give, without decoding; nothing on disk -- changed content, a
+damaged, foreign or oddly shaped entry, an unusable folder -- can make a texture wrong or a
+load fail."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from engine.core import mipmaps
+from engine.io import assets, texture_cache
+from engine.io.scene_desc import AssetRef
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch) -> Path:
+    """The cache on, in a folder of its own; no entry of an earlier test waiting."""
+    place = tmp_path / "textures"
+    monkeypatch.setenv("CGENGINE_TEXTURE_CACHE", str(place))
+    texture_cache._pending.clear()
+    yield place
+    texture_cache._pending.clear()
+
+
+def _image(folder: Path, name: str = "t.png", size=(37, 21), seed: int = 0) -> Path:
+    """An odd-sized RGBA image (its mip chain takes the 3-tap filter) of random texels."""
+    rng = np.random.default_rng(seed)
+    path = folder / name
+    Image.fromarray(rng.integers(0, 256, (size[1], size[0], 4), dtype=np.uint8)).save(path)
+    return path
+
+
+def _load(path: Path):
+    """An AssetCache's texture of ``path``, prefetched (the path the cache serves), and its
+    levels."""
+    store = assets.AssetCache()
+    store._plain[os.path.realpath(path)] = path
+    store.prefetch_textures()
+    store.finish()
+    _, image = store.texture(AssetRef(path.name, path.parent))
+    return image, mipmaps.mip_levels(image)
+
+
+def _entries(place: Path) -> list[Path]:
+    return sorted(place.glob("*.texture")) if place.is_dir() else []
+
+
+def test_a_hit_gives_the_decoded_image_and_its_levels_without_decoding(cache, tmp_path,
+                                                                       monkeypatch):
+    path = _image(tmp_path)
+    image, levels = _load(path)
+    assert not _entries(cache)  # written at exit, not on the way to the first frame
+    texture_cache.flush()
+    (entry,) = _entries(cache)
+    assert entry.stat().st_mode & 0o777 == 0o600 and cache.stat().st_mode & 0o777 == 0o700
+    monkeypatch.setattr(assets, "read_texture", lambda *a: pytest.fail("decoded again"))
+    monkeypatch.setattr(mipmaps, "_make_levels", lambda *a: pytest.fail("filtered again"))
+    again, again_levels = _load(path)
+    assert again.dtype == np.uint8 and again.shape == image.shape and (again == image).all()
+    assert not again.flags.writeable
+    assert len(again_levels) == len(levels) == len(mipmaps.mip_sizes(37, 21))
+    for got, want in zip(again_levels, levels):
+        assert got.shape == want.shape and (got == want).all()
+
+
+def test_changed_content_is_a_miss_and_the_same_bytes_elsewhere_a_hit(cache, tmp_path):
+    path = _image(tmp_path)
+    _load(path)
+    texture_cache.flush()
+    copy = tmp_path / "elsewhere"
+    copy.mkdir()
+    (copy / "t.png").write_bytes(path.read_bytes())
+    assert texture_cache.lookup(texture_cache.key_of(copy / "t.png")) is not None
+    _image(tmp_path, seed=1)  # the same name, other texels
+    assert texture_cache.lookup(texture_cache.key_of(path)) is None
+    fresh, _ = _load(path)
+    assert (fresh == assets.read_texture(path)).all()
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "header", "shape", "longer"])
+def test_a_damaged_entry_is_removed_and_the_image_decoded_again(cache, tmp_path, damage):
+    path = _image(tmp_path)
+    image, _ = _load(path)
+    texture_cache.flush()
+    (entry,) = _entries(cache)
+    blob = bytearray(entry.read_bytes())
+    magic = len(texture_cache._MAGIC)
+    if damage == "truncate":
+        blob = blob[:len(blob) // 2]
+    elif damage == "flip":
+        blob[-1] ^= 0x40
+    elif damage in ("header", "shape", "longer"):  # a well-formed entry of a wrong payload
+        payload = bytes(blob[magic + 4:])
+        size = int.from_bytes(payload[:4], "little")
+        header = {"header": b"{not json", "shape": b"[[21, 37, 4], [10, 18, 3]]",
+                  "longer": payload[4:4 + size]}[damage]
+        body = payload[4 + size:] + (b"\0" if damage == "longer" else b"")
+        payload = len(header).to_bytes(4, "little") + header + body
+        blob = bytearray(texture_cache._MAGIC + texture_cache._crc(payload) + payload)
+    entry.write_bytes(bytes(blob))
+    again, _ = _load(path)
+    assert (again == image).all()
+    assert not entry.exists()  # removed, and written anew at exit
+    texture_cache.flush()
+    assert len(_entries(cache)) == 1
+
+
+def test_foreign_folders_files_and_links_are_not_read(cache, tmp_path):
+    path = _image(tmp_path)
+    _load(path)
+    texture_cache.flush()
+    (entry,) = _entries(cache)
+    key = entry.name[:-len(".texture")]
+    cache.chmod(0o777)  # others may write the folder: nothing in it is trusted
+    assert texture_cache.lookup(key) is None
+    cache.chmod(0o700)
+    target = tmp_path / "target"
+    entry.rename(target)
+    entry.symlink_to(target)
+    assert texture_cache.lookup(key) is None  # a symlink is not followed: it is removed
+    assert not entry.is_symlink() and target.exists()
+    os.mkfifo(entry)
+    assert texture_cache.lookup(key) is None  # a FIFO is never waited on
+
+
+def test_off_writes_nothing_and_an_unwritable_folder_is_no_error(tmp_path, monkeypatch):
+    texture_cache._pending.clear()
+    monkeypatch.setenv("CGENGINE_TEXTURE_CACHE", "off")
+    path = _image(tmp_path)
+    image, _ = _load(path)
+    assert texture_cache.folder() is None and not texture_cache._pending
+    blocked = tmp_path / "file-not-folder"
+    blocked.write_text("")
+    monkeypatch.setenv("CGENGINE_TEXTURE_CACHE", str(blocked / "textures"))
+    again, _ = _load(path)
+    texture_cache.flush()  # cannot make the folder: logged, nothing raised
+    assert (again == image).all() and not texture_cache._pending
+
+
+def test_the_cache_keeps_its_size_the_least_recently_used_going_first(cache, tmp_path,
+                                                                     monkeypatch):
+    paths = [_image(tmp_path, name=f"t{k}.png", seed=k) for k in range(4)]
+    for path in paths[:3]:
+        _load(path)
+    texture_cache.flush()
+    entries = {e.name: e.stat().st_size for e in _entries(cache)}
+    assert len(entries) == 3
+    one = max(entries.values())
+    first = texture_cache.key_of(paths[0]) + ".texture"
+    os.utime(cache / first, (1, 1))  # the oldest
+    monkeypatch.setattr(texture_cache, "MAX_BYTES", 3 * one)
+    _load(paths[3])
+    texture_cache.flush()
+    names = {e.name for e in _entries(cache)}
+    assert len(names) == 3 and first not in names
+    monkeypatch.setattr(texture_cache, "MAX_ENTRIES", 1)
+    _load(paths[0])
+    texture_cache.flush()
+    assert [e.name for e in _entries(cache)] == [first]
