@@ -230,8 +230,8 @@ def _peak(tmp_path, *words) -> tuple[int, int]:
                                           (("cone", "1", "2", "400", "400"), 0.93),
                                           (("cylinder", "1", "2", "640", "240"), 0.93),
                                           (("mobiusStrip", "1", "0.5", "1", "560", "140"),
-                                           0.85),
-                                          (("kleinBottle", "1", "280", "280"), 0.85)])
+                                           0.9),
+                                          (("kleinBottle", "1", "280", "280"), 0.9)])
 def test_a_big_model_needs_less_memory_than_its_file(tmp_path, words, limit):
     """Issue 16, part 5: what the generator holds beyond the interpreter (its peak less that of
     ``generator plane 1 1``) stays under the file it writes -- the mesh is built in place,
@@ -239,8 +239,9 @@ def test_a_big_model_needs_less_memory_than_its_file(tmp_path, words, limit):
     faces' text: 0.85-0.88 of these ~30 MiB files here, where holding the arrays to the end
     took 0.95-1.07 (this test read ru_maxrss before, inherited from pytest: it measured
     nothing).  The two-sided surfaces build their first layer in a function of its own, whose
-    dual numbers are gone before the layers are doubled: 0.72-0.75, where holding them took
-    1.17-1.29."""
+    dual numbers are gone before the layers are doubled: 0.72-0.75 when written, 0.84-0.85
+    on this machine later (the commit that made them measures the same now: the machine, not
+    the code), where holding them took 1.17-1.29."""
     baseline, _ = _peak(tmp_path, "plane", "1", "1")
     peak, size = _peak(tmp_path, *words)
     assert size > 20 * 2**20
