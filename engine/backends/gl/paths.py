@@ -7,12 +7,16 @@ matrices (float32, the camera taken out in float64 first) and one (first, count,
 per drawn chunk.  One compute dispatch per level drawn: an invocation per chunk transforms its
 strip, clips each chord and steps its pixels with the soft backend's line rule (kernels.lines:
 Liang-Barsky clip, one pixel per column or row whose centre the chord spans), tests them against
-the frame's depth texture and stores the path colour.
+the frame's depth texture and stores the path colour, one 32-bit word a pixel.
 
 Why not GL lines: a path is a long one-pixel line, and a rasterizer built for triangles (Mesa's
 llvmpipe: fragments in 4x4 blocks, a bin per 64x64 tile) spends on each line pixel what a block
 of a triangle costs -- the solar system's 4 M line pixels took 110 ms a frame, stepped here
-30-60 ms.  Neighbouring invocations run as the lanes of one SIMD unit, so the chunks should
+20-30 ms.  Of that, the depth fetch and the store are about a third each and every memory
+access costs alike: a storage-buffer load, store or atomic costs more than either (tried: an
+atomic nearest depth per pixel with a full-screen pass after it, a coverage bit to skip lit
+pixels, a second pass skipping chords over saturated 8x8 blocks -- all slower).  Neighbouring
+invocations run as the lanes of one SIMD unit, so the chunks should
 come near each other (engine.ecs.frame orders them so): neighbouring lanes then step similar
 chords over the same cache lines.  (Cutting chords into equal pieces for a second pass, to keep
 every lane equally busy, was slower: the pieces' writes and reads cost more than the idle lanes.)
