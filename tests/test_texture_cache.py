@@ -162,3 +162,31 @@ def test_the_cache_keeps_its_size_the_least_recently_used_going_first(cache, tmp
     _load(paths[0])
     texture_cache.flush()
     assert [e.name for e in _entries(cache)] == [first]
+
+
+@pytest.mark.parametrize("backend", ["soft", "gl"])
+def test_a_scene_renders_the_same_pixels_from_the_cache(cache, tmp_path, backend, request,
+                                                         monkeypatch):
+    """End to end: a textured scene loaded with the cache empty, then again from it (nothing
+    decoded), draws the same pixels on both backends."""
+    if backend == "gl":
+        request.getfixturevalue("gl")
+    from engine.ecs.scene import load_scene
+    from engine.io import write_3d
+    from engine.render.offscreen import render
+    from generator.registry import default_registry
+
+    write_3d(tmp_path / "ball.3d", default_registry().get("sphere")(radius=1, slices=24,
+                                                                   stacks=12))
+    _image(tmp_path, name="skin.png", size=(64, 33), seed=4)
+    (tmp_path / "s.xml").write_text(
+        "<world><window width='96' height='72'/><camera><position x='0' y='0.6' z='3.2'/>"
+        "<lookAt x='0' y='0' z='0'/></camera><lights><light type='directional' dirX='1' "
+        "dirY='1' dirZ='1'/></lights><group><models><model file='ball.3d'>"
+        "<texture file='skin.png'/></model></models></group></world>")
+    first = render(load_scene(tmp_path / "s.xml"), 0.0, (96, 72), backend=backend)
+    texture_cache.flush()
+    assert len(_entries(cache)) == 1
+    monkeypatch.setattr(assets, "read_texture", lambda *a: pytest.fail("decoded again"))
+    again = render(load_scene(tmp_path / "s.xml"), 0.0, (96, 72), backend=backend)
+    assert (again == first).all() and (first != first[0, 0]).any(axis=2).sum() > 500
