@@ -190,3 +190,11 @@ def test_a_scene_renders_the_same_pixels_from_the_cache(cache, tmp_path, backend
     monkeypatch.setattr(assets, "read_texture", lambda *a: pytest.fail("decoded again"))
     again = render(load_scene(tmp_path / "s.xml"), 0.0, (96, 72), backend=backend)
     assert (again == first).all() and (first != first[0, 0]).any(axis=2).sum() > 500
+
+
+def test_a_fifo_in_place_of_an_image_is_not_waited_on(cache, tmp_path):
+    """The key is read only from a regular file: a FIFO gets no key (and the decoder refuses
+    it), at once."""
+    os.mkfifo(tmp_path / "pipe.png")
+    assert texture_cache.key_of(tmp_path / "pipe.png") is None
+    assert texture_cache.key_of(tmp_path / "missing.png") is None

@@ -58,10 +58,13 @@ def key_of(path) -> str | None:
     read; the decoder then says why)."""
     if folder() is None:
         return None
+    from engine.io.inputs import open_input
+
     try:
-        with open(path, "rb") as handle:
+        handle, _ = open_input(path)  # a FIFO or a device is refused, never waited on
+        with handle:
             content = hashlib.file_digest(handle, "blake2b")
-    except OSError:
+    except OSError:  # NotRegularFile is one
         return None
     import PIL
 
