@@ -198,3 +198,20 @@ def test_a_fifo_in_place_of_an_image_is_not_waited_on(cache, tmp_path):
     os.mkfifo(tmp_path / "pipe.png")
     assert texture_cache.key_of(tmp_path / "pipe.png") is None
     assert texture_cache.key_of(tmp_path / "missing.png") is None
+
+
+def test_without_file_owners_the_caches_are_not_used(cache, tmp_path, monkeypatch):
+    """Where os.getuid does not exist (no owner to trust), nothing is read or written, and
+    nothing fails."""
+    from engine.io import disk_cache
+
+    path = _image(tmp_path)
+    image, _ = _load(path)
+    texture_cache.flush()
+    assert len(_entries(cache)) == 1
+    monkeypatch.delattr(os, "getuid")
+    assert not disk_cache.private(str(cache))
+    assert texture_cache.lookup(texture_cache.key_of(path)) is None
+    again, _ = _load(path)
+    texture_cache.flush()  # not written: the folder cannot be trusted here
+    assert (again == image).all()

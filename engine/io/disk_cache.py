@@ -28,7 +28,10 @@ def cache_folder(variable: str, name: str) -> str | None:
 
 
 def private(place: str) -> bool:
-    """Whether ``place`` is a folder of this user's that no one else may write."""
+    """Whether ``place`` is a folder of this user's that no one else may write (never where
+    files have no owner to check: there the caches are not used)."""
+    if not hasattr(os, "getuid"):
+        return False
     info = os.stat(place)
     return (stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid()
             and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH))
