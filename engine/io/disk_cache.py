@@ -12,8 +12,11 @@ used first (reading an entry marks it used).
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
 import stat
+import sys
 
 
 def cache_folder(variable: str, name: str) -> str | None:
@@ -25,6 +28,28 @@ def cache_folder(variable: str, name: str) -> str | None:
         return None if given.strip().lower() in ("", "off", "0", "no") else given
     home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return os.path.join(home, "cg-scene-engine", name)
+
+
+def entry_key(parts) -> str:
+    """An entry's name: BLAKE2b of ``parts`` (bytes), each after its length, so no two lists
+    of parts run together into the same bytes."""
+    h = hashlib.blake2b(digest_size=20)
+    for part in parts:
+        h.update(len(part).to_bytes(8, "little"))
+        h.update(part)
+    return h.hexdigest()
+
+
+@functools.cache
+def source_digest(modules: tuple[str, ...]) -> bytes:
+    """A digest of the source files of ``modules`` (imported here), once a process: a key part
+    that makes an entry written by other code never read."""
+    h = hashlib.blake2b(digest_size=20)
+    for module in modules:
+        __import__(module)
+        with open(sys.modules[module].__file__, "rb") as source:
+            h.update(source.read())
+    return h.digest()
 
 
 def private(place: str) -> bool:

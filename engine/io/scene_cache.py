@@ -38,7 +38,8 @@ import os
 import pickle
 import sys
 
-from engine.io.disk_cache import cache_folder, private, prune, read_entry, remove, write_entry
+from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
+                                  source_digest, write_entry)
 
 log = logging.getLogger("engine.io")
 
@@ -52,7 +53,6 @@ _SUFFIX = ".scene"
 _READER_MODULES = ("engine.io.scene_xml", "engine.io.scene_xml_view", "engine.io.xml_fields",
                    "engine.io.xml_safe", "engine.io.scene_schema", "engine.io.scene_desc",
                    "engine.io.inputs", "engine.core.steps", "engine.core.errors")
-_reader_digest: bytes | None = None
 _pending: list = []  # [(folder, key, desc)]: the entry written at exit
 
 
@@ -114,28 +114,11 @@ def flush() -> None:
 # ---------------------------------------------------------------------- key and trust
 
 def _key(name: str, data: bytes, strict: bool) -> str:
-    h = hashlib.blake2b(digest_size=20)
     import numpy
 
-    for part in (_reader(), sys.version.encode(), numpy.__version__.encode(),
-                 name.encode("utf-8", "surrogateescape"), b"strict" if strict else b"lenient"):
-        h.update(len(part).to_bytes(8, "little"))
-        h.update(part)
-    h.update(data)
-    return h.hexdigest()
-
-
-def _reader() -> bytes:
-    """A digest of the reader's source code, made once a process."""
-    global _reader_digest
-    if _reader_digest is None:
-        h = hashlib.blake2b(digest_size=20)
-        for module in _READER_MODULES:
-            __import__(module)
-            with open(sys.modules[module].__file__, "rb") as source:
-                h.update(source.read())
-        _reader_digest = h.digest()
-    return _reader_digest
+    return entry_key((source_digest(_READER_MODULES), sys.version.encode(),
+                      numpy.__version__.encode(), name.encode("utf-8", "surrogateescape"),
+                      b"strict" if strict else b"lenient", data))
 
 
 # ---------------------------------------------------------------------- reading and writing

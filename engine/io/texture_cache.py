@@ -29,12 +29,13 @@ import atexit
 import hashlib
 import json
 import logging
-import sys
+import os
 import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import cache_folder, private, prune, read_entry, remove, write_entry
+from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
+                                  source_digest, write_entry)
 
 log = logging.getLogger("engine.io")
 
@@ -44,7 +45,6 @@ _MAGIC = b"cgengine-texture 1\n"
 _SUFFIX = ".texture"
 #: the modules whose code decides the pixels an image file decodes and filters to
 _DECODER_MODULES = ("engine.io.assets", "engine.core.mipmaps")
-_code_digest: bytes | None = None
 _pending: list = []  # [(folder, key, image)]: entries written at exit
 
 
@@ -68,11 +68,8 @@ def key_of(path) -> str | None:
         return None
     import PIL
 
-    h = hashlib.blake2b(digest_size=20)
-    for part in (_code(), PIL.__version__.encode(), np.__version__.encode(), content.digest()):
-        h.update(len(part).to_bytes(8, "little"))
-        h.update(part)
-    return h.hexdigest()
+    return entry_key((source_digest(_DECODER_MODULES), PIL.__version__.encode(),
+                      np.__version__.encode(), content.digest()))
 
 
 def lookup(key: str) -> np.ndarray | None:
@@ -81,9 +78,7 @@ def lookup(key: str) -> np.ndarray | None:
     place = folder()
     if place is None:
         return None
-    from os.path import join
-
-    path = join(place, key + _SUFFIX)
+    path = os.path.join(place, key + _SUFFIX)
     try:
         if not private(place):
             return None
@@ -168,15 +163,3 @@ def _levels(payload: memoryview) -> list[np.ndarray]:
         raise ValueError("longer than its levels")
     return levels
 
-
-def _code() -> bytes:
-    """A digest of the decoder's and the mip filter's source, made once a process."""
-    global _code_digest
-    if _code_digest is None:
-        h = hashlib.blake2b(digest_size=20)
-        for module in _DECODER_MODULES:
-            __import__(module)
-            with open(sys.modules[module].__file__, "rb") as source:
-                h.update(source.read())
-        _code_digest = h.digest()
-    return _code_digest
