@@ -111,3 +111,37 @@ def test_soft_path_does_not_import_opengl(tmp_path):
             "print(any(m.split('.')[0] in ('moderngl', 'pyglet') for m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_builtin_backends_are_found_without_scanning_the_installed_packages():
+    """``gl`` and ``soft`` load without importlib.metadata (20-35 ms of every start), and they
+    are the ones the project's pyproject.toml registers."""
+    import tomllib
+    from pathlib import Path
+
+    from engine.backends import BUILTIN, ENTRY_POINT_GROUP
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    assert pyproject["project"]["entry-points"][ENTRY_POINT_GROUP] == BUILTIN
+    code = ("import sys; from engine.backends import choose; "
+            "[choose(n) for n in ('soft', 'auto')]; print('importlib.metadata' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_a_plugin_cannot_take_a_builtin_backends_name(tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "fake.py").write_text("class Soft:\n    pass\n")
+    info = site / "fake-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fake\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\nsoft = fake:Soft\n")
+    code = ("from engine.backends import backend_class, describe; "
+            "from engine.backends.soft import SoftBackend; "
+            "print(backend_class('soft') is SoftBackend, "
+            "[n for n, _, _ in describe()].count('soft'))")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), *sys.path]))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, env=env)
+    assert out.stdout.split() == ["True", "1"], out.stderr
