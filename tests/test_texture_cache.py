@@ -215,3 +215,59 @@ def test_without_file_owners_the_caches_are_not_used(cache, tmp_path, monkeypatc
     again, _ = _load(path)
     texture_cache.flush()  # not written: the folder cannot be trusted here
     assert (again == image).all()
+
+
+def test_the_budget_reads_a_kept_images_size_from_its_entry_without_pillow(cache, tmp_path):
+    """Once an image is kept, the memory budget's size of it comes from the entry's header:
+    Pillow is not imported on the way to the first frame (25-40 ms of the solar system's)."""
+    import subprocess
+    import sys
+
+    path = _image(tmp_path, size=(37, 21))
+    _load(path)
+    texture_cache.flush()
+    code = ("import sys; from engine.io.budget import texture_pixels; "
+            f"print(texture_pixels({str(path)!r}), 'PIL.Image' in sys.modules)")
+    env = dict(os.environ, CGENGINE_TEXTURE_CACHE=str(cache))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, env=env)
+    assert out.stdout.split() == ["(777,", "777)", "False"], out.stderr
+
+
+@pytest.mark.parametrize("damage", ["magic", "size", "json", "channels", "short"])
+def test_a_damaged_entry_header_leaves_the_budget_to_the_images_own(cache, tmp_path, damage):
+    from engine.io.budget import texture_pixels
+
+    path = _image(tmp_path, size=(37, 21))
+    _load(path)
+    texture_cache.flush()
+    (entry,) = _entries(cache)
+    blob = bytearray(entry.read_bytes())
+    at = len(texture_cache._MAGIC) + 4  # the payload: header size, JSON header, arrays
+    size = int.from_bytes(blob[at:at + 4], "little")
+    if damage == "magic":
+        blob[0] ^= 1
+    elif damage == "size":
+        blob[at:at + 4] = (1 << 30).to_bytes(4, "little")
+    elif damage == "json":
+        blob[at + 4] = ord("}")
+    elif damage == "channels":  # a smaller claim than the image: the file's own header wins
+        blob[at + 4:at + 4 + size] = b"[[2, 3, 3]]".ljust(size)
+    else:
+        blob = blob[:at + 2]
+    entry.write_bytes(bytes(blob))
+    assert texture_cache.kept_pixels(path) is None
+    assert texture_pixels(path) == (777, 777)
+
+
+def test_each_image_file_is_hashed_once_a_process(cache, tmp_path, monkeypatch):
+    import hashlib
+
+    hashed = []
+    digest = hashlib.file_digest
+    monkeypatch.setattr(hashlib, "file_digest", lambda *a: hashed.append(1) or digest(*a))
+    path = _image(tmp_path, name="once.png")
+    key = texture_cache.key_of(path)
+    assert texture_cache.key_of(path) == key and len(hashed) == 1
+    _image(tmp_path, name="once.png", seed=5)  # rewritten: hashed again, another key
+    assert texture_cache.key_of(path) != key and len(hashed) == 2

@@ -1,5 +1,6 @@
-"""What a scene will cost in memory, estimated from file sizes and image headers before any of
-it is parsed or decoded, and refused in one line when it is over the budget.
+"""What a scene will cost in memory, estimated from file sizes and image headers (or the texture
+cache's entries of them) before any of it is parsed or decoded, and refused in one line when it
+is over the budget.
 
 The factors are measured (``python benchmarks/bench_memory.py`` prints them again): parsing a
 model peaks at about 20 times its file on the slow path (text to float64 arrays, vertex
@@ -98,8 +99,14 @@ def _count(n: int, what: str) -> str:
 
 
 def texture_pixels(path) -> tuple[int, int]:
-    """(pixels kept, pixels decoded) of an image, from its header only; (0, 0) when it cannot
-    be read (the load warns then and uses the fallback texture)."""
+    """(pixels kept, pixels decoded) of an image, from its header only (or from the texture
+    cache's entry for it, which is read back instead of decoding); (0, 0) when it cannot be
+    read (the load warns then and uses the fallback texture)."""
+    from engine.io import texture_cache
+
+    kept = texture_cache.kept_pixels(path)
+    if kept is not None:
+        return kept, kept
     from PIL import Image
 
     from engine.io.assets import MAX_TEXTURE_PIXELS, MAX_TEXTURE_SIDE

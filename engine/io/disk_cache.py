@@ -69,16 +69,23 @@ def remove(path: str) -> None:
         pass
 
 
+def _open_entry(path: str):
+    """The entry file at ``path`` opened for reading, once it is known to be a regular file of
+    this user's (not followed through a symlink; a FIFO is never waited on)."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+    entry = os.fdopen(os.open(path, flags | getattr(os, "O_NONBLOCK", 0)), "rb")
+    info = os.fstat(entry.fileno())
+    if not stat.S_ISREG(info.st_mode) or info.st_uid != os.getuid():
+        entry.close()
+        raise ValueError("not a regular file of this user's")
+    return entry
+
+
 def read_entry(path: str, magic: bytes, digest) -> memoryview:
     """The payload of the entry at ``path``, checked with ``digest`` (payload -> bytes).
     Raises OSError or ValueError when it is missing, not a regular file of this user's, not an
     entry of this kind, or damaged."""
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
-    handle = os.open(path, flags | getattr(os, "O_NONBLOCK", 0))  # a FIFO is never waited on
-    with os.fdopen(handle, "rb") as entry:
-        info = os.fstat(entry.fileno())
-        if not stat.S_ISREG(info.st_mode) or info.st_uid != os.getuid():
-            raise ValueError("not a regular file of this user's")
+    with _open_entry(path) as entry:
         blob = memoryview(entry.read())
     size = len(digest(b""))
     if blob[:len(magic)] != magic or len(blob) < len(magic) + size:
@@ -88,6 +95,18 @@ def read_entry(path: str, magic: bytes, digest) -> memoryview:
         raise ValueError("its digest does not match")
     os.utime(path)  # recently used
     return payload
+
+
+def peek_entry(path: str, magic: bytes, digest_size: int, count: int) -> bytes:
+    """At most the first ``count`` bytes of the payload of the entry at ``path``, its digest not
+    checked (that is for :func:`read_entry`, when the payload is used): a size written ahead
+    of the payload, read without reading the rest.  Raises OSError or ValueError as
+    read_entry does, short of the digest."""
+    with _open_entry(path) as entry:
+        head = entry.read(len(magic) + digest_size + count)
+    if head[:len(magic)] != magic or len(head) < len(magic) + digest_size:
+        raise ValueError("not an entry of this cache")
+    return head[len(magic) + digest_size:]
 
 
 def write_entry(place: str, name: str, magic: bytes, payload, digest) -> None:

@@ -18,6 +18,9 @@ level, and a later load of a file with the same bytes gets both without decoding
   buys nothing here, and the folder is trusted as the scene cache's is: engine.io.disk_cache).
   A header whose sizes do not make the image's mip chain, or a payload of another length, is a
   damaged entry: removed, and the image decoded again.
+- **Sizes**: the memory budget (engine.io.budget) takes a kept image's size from its entry's
+  header (:func:`kept_pixels`), so a scene whose images are all kept never imports Pillow on
+  the way to its first frame; each file is hashed once a process for both.
 - **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
 - Any failure to read or write the cache leaves the image decoded as usual (logged at debug
   level only).
@@ -34,8 +37,8 @@ import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
-                                  source_digest, write_entry)
+from engine.io.disk_cache import (cache_folder, entry_key, peek_entry, private, prune, read_entry,
+                                  remove, source_digest, write_entry)
 
 log = logging.getLogger("engine.io")
 
@@ -46,6 +49,9 @@ _SUFFIX = ".texture"
 #: the modules whose code decides the pixels an image file decodes and filters to
 _DECODER_MODULES = ("engine.io.assets", "engine.core.mipmaps")
 _pending: list = []  # [(folder, key, image)]: entries written at exit
+_keys: dict = {}      # (path, device, inode, size, mtime) -> key: each file hashed once
+#: the largest JSON header of shapes read by kept_pixels (a mip chain of 16 levels: ~250 bytes)
+_HEADER_BYTES = 4096
 
 
 def folder() -> str | None:
@@ -55,7 +61,8 @@ def folder() -> str | None:
 
 def key_of(path) -> str | None:
     """The key of the image file at ``path`` (None when the cache is off or the file cannot be
-    read; the decoder then says why)."""
+    read; the decoder then says why).  A file is hashed once a process while it stays the same
+    file of the same size and time (the memory budget asks before the loader does)."""
     if folder() is None:
         return None
     from engine.io.inputs import open_input
@@ -63,13 +70,45 @@ def key_of(path) -> str | None:
     try:
         handle, _ = open_input(path)  # a FIFO or a device is refused, never waited on
         with handle:
+            info = os.fstat(handle.fileno())
+            same = (os.fspath(path), info.st_dev, info.st_ino, info.st_size, info.st_mtime_ns)
+            if same in _keys:
+                return _keys[same]
             content = hashlib.file_digest(handle, "blake2b")
     except OSError:  # NotRegularFile is one
         return None
     import PIL
 
-    return entry_key((source_digest(_DECODER_MODULES), PIL.__version__.encode(),
-                      np.__version__.encode(), content.digest()))
+    key = _keys[same] = entry_key((source_digest(_DECODER_MODULES), PIL.__version__.encode(),
+                                   np.__version__.encode(), content.digest()))
+    return key
+
+
+def kept_pixels(path) -> int | None:
+    """The pixels of the image kept for the file at ``path``, from its entry's header alone (the
+    whole entry is checked when the image is read: :func:`lookup`), or None on a miss.  An entry
+    is only made of an image decoded at its own size, so this is also what decoding it would
+    give; the memory budget asks it instead of opening the image with Pillow (which, with its
+    import, cost 25-40 ms of the solar system's first frame)."""
+    key = key_of(path)
+    place = folder()
+    if key is None or place is None:
+        return None
+    entry = os.path.join(place, key + _SUFFIX)
+    try:
+        if not private(place):
+            return None
+        head = peek_entry(entry, _MAGIC, 4, 4 + _HEADER_BYTES)
+        size = int.from_bytes(head[:4], "little")
+        if not 0 < size <= min(_HEADER_BYTES, len(head) - 4):
+            raise ValueError("no header")
+        height, width, channels = (int(v) for v in json.loads(head[4:4 + size])[0])
+        if min(height, width) <= 0 or channels != 4:
+            raise ValueError("not an RGBA image")
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        log.debug("texture cache: %s not used (%s)", entry, exc)
+        return None
+    return height * width
 
 
 def lookup(key: str) -> np.ndarray | None:
