@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import logging
 import os
+from contextlib import nullcontext
 from itertools import chain
 
 import numpy as np
@@ -36,6 +37,7 @@ import numpy as np
 from engine.core.errors import FormatError, SourcePos
 from engine.core.mesh import MeshData
 from engine.core.normals import normalize, vertex_normals
+from engine.io import mesh_cache
 from engine.io.inputs import open_input, read_at_most
 from engine.io.obj_scan import scan
 
@@ -87,15 +89,25 @@ def read_obj(path: str | os.PathLike) -> MeshData:
             data = read_at_most(handle, size, MAX_MODEL_BYTES + 1)
     except OSError as exc:
         raise FormatError(f"cannot read model: {exc.strerror}", SourcePos(name)) from None
-    fast = scan(data)  # None: not installed, or something only the slow path can judge
-    if fast is None:
-        return parse_obj(data.decode("utf-8", "replace"), name)
-    del data  # the file's bytes are not needed to assemble the mesh: memory for the arrays
-    arrays, lines, refs, counts, resolved = fast
-    if not resolved:
-        refs = _resolve(refs.astype(np.int64), counts, lines["f"].astype(np.int64),
-                        {kw: lines[kw].astype(np.int64) for kw in lines}, arrays, name)
-    return _assemble(refs, counts, arrays)
+    key = mesh_cache.key_of(name, data)  # None: a small file, or the cache off
+    if key is not None:
+        mesh = mesh_cache.lookup(key)
+        if mesh is not None:
+            return mesh
+    with mesh_cache.warnings_said() if key is not None else nullcontext([]) as said:
+        fast = scan(data)  # None: not installed, or something only the slow path can judge
+        if fast is None:
+            mesh = parse_obj(data.decode("utf-8", "replace"), name)
+        else:
+            del data  # the file's bytes are not needed to assemble the mesh: memory for them
+            arrays, lines, refs, counts, resolved = fast
+            if not resolved:
+                refs = _resolve(refs.astype(np.int64), counts, lines["f"].astype(np.int64),
+                                {kw: lines[kw].astype(np.int64) for kw in lines}, arrays, name)
+            mesh = _assemble(refs, counts, arrays)
+    if key is not None:
+        mesh_cache.keep(key, mesh, said)
+    return mesh
 
 
 def parse_obj(text: str, name: str = "<string>") -> MeshData:

@@ -1,0 +1,180 @@
+"""Parsed models kept on disk, keyed on the model file's content: a big model is parsed once.
+
+Reading a ``.3d``/OBJ file costs about 0.15 ms a KiB on the pure-Python path (the solar system's
+three models: 0.05 s of its first frame; the Stanford bunny's 3 MB: 0.5 s), where reading its
+arrays back costs about a hundredth of that.  So ``read_obj`` keeps the :class:`MeshData` of a
+file of at least ``MIN_BYTES`` and gives it again when the same bytes are read under the same
+name:
+
+- **Key**: BLAKE2b of the file's bytes, the name as given (the warnings name it), the numpy
+  version and the source of the reader (engine.io.obj_read, engine.io.obj_scan,
+  engine.core.normals, engine.core.mesh): a changed reader never reads an old entry.
+- **Where**: ``$CGENGINE_MESH_CACHE`` (a folder, or ``off``), else
+  ``$XDG_CACHE_HOME/cg-scene-engine/meshes``, else ``~/.cache/cg-scene-engine/meshes``; at most
+  ``MAX_ENTRIES`` and ``MAX_BYTES``, the least recently used removed first.
+- **Entry**: the arrays raw after a JSON header of their names, types and shapes and of the
+  warnings the parse logged (logged again on a hit, as the parse would have), checked with
+  CRC-32; the folder is trusted as the other caches' are (engine.io.disk_cache).  The arrays
+  go through MeshData's own checks again, so no entry can give a NaN or an index out of range.
+- **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
+- Any failure to read or write the cache leaves the file parsed as usual (logged at debug level
+  only); a file that does not parse is never kept.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import json
+import logging
+import os
+import threading
+import zlib
+
+import numpy as np
+
+from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
+                                  source_digest, write_entry)
+
+log = logging.getLogger("engine.io")
+
+#: smaller files parse in about as long as an entry's bookkeeping takes
+MIN_BYTES = 32 << 10
+MAX_ENTRIES = 256
+MAX_BYTES = 512 << 20
+_MAGIC = b"cgengine-mesh 1\n"
+_SUFFIX = ".mesh"
+#: the modules whose code decides what a model file reads as
+_READER_MODULES = ("engine.io.obj_read", "engine.io.obj_scan", "engine.core.normals",
+                   "engine.core.mesh")
+_FIELDS = {"positions": "<f8", "indices": "<i8", "normals": "<f8", "texcoords": "<f8"}
+_pending: list = []  # [(folder, key, mesh, warnings)]: entries written at exit
+
+
+def folder() -> str | None:
+    """The cache folder (not made yet), or None when the cache is off."""
+    return cache_folder("CGENGINE_MESH_CACHE", "meshes")
+
+
+def key_of(name: str, data: bytes) -> str | None:
+    """The key of model file ``name`` with content ``data``; None when the cache is off or the
+    file is too small to be kept."""
+    if len(data) < MIN_BYTES or folder() is None:
+        return None
+    return entry_key((source_digest(_READER_MODULES), np.__version__.encode(),
+                      name.encode("utf-8", "surrogateescape"), data))
+
+
+def lookup(key: str):
+    """The MeshData of entry ``key``, its warnings logged again; None on a miss or an unusable
+    entry."""
+    from engine.core.mesh import MeshData
+
+    place = folder()
+    if place is None:
+        return None
+    path = os.path.join(place, key + _SUFFIX)
+    try:
+        if not private(place):
+            return None
+        arrays, warnings = _arrays(read_entry(path, _MAGIC, _crc))
+        mesh = MeshData(**arrays)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        log.debug("mesh cache: %s not used (%s)", path, exc)
+        if not isinstance(exc, FileNotFoundError):
+            remove(path)
+        return None
+    for text in warnings:
+        log.warning("%s", text)
+    return mesh
+
+
+@contextlib.contextmanager
+def warnings_said():
+    """A list that gathers the text of every warning this thread logs to ``engine.io`` inside
+    the block (what a parse said, to be said again when its entry is read)."""
+    said: list[str] = []
+    thread = threading.get_ident()
+
+    class Gather(logging.Handler):
+        def emit(self, record):
+            if record.thread == thread and record.levelno >= logging.WARNING:
+                said.append(record.getMessage())
+
+    handler = Gather()
+    log.addHandler(handler)
+    try:
+        yield said
+    finally:
+        log.removeHandler(handler)
+
+
+def keep(key: str, mesh, warnings: list[str]) -> None:
+    """Keep ``mesh`` (just parsed from the file of ``key``, saying ``warnings``), written at the
+    process's exit."""
+    place = folder()
+    if place is None:
+        return
+    if not _pending:
+        atexit.register(flush)
+    _pending.append((place, key, mesh, list(warnings)))
+
+
+def flush() -> None:
+    """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
+    written at exit drops the rest, without a traceback)."""
+    written = set()
+    while _pending:
+        place, key, mesh, warnings = _pending.pop()
+        try:
+            arrays = [(name, np.ascontiguousarray(getattr(mesh, name), dtype))
+                      for name, dtype in _FIELDS.items() if getattr(mesh, name) is not None]
+            header = json.dumps({"arrays": [[name, a.dtype.str, list(a.shape)]
+                                            for name, a in arrays],
+                                 "warnings": warnings}).encode()
+            payload = b"".join([len(header).to_bytes(4, "little"), header,
+                                *(a.tobytes() for _, a in arrays)])
+            write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
+            written.add(place)
+        except (OSError, ValueError, MemoryError) as exc:
+            log.debug("mesh cache: not written in %s (%s)", place, exc)
+        except KeyboardInterrupt:
+            _pending.clear()
+            return
+    for place in written:
+        try:
+            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
+        except OSError as exc:
+            log.debug("mesh cache: %s not pruned (%s)", place, exc)
+
+
+# ---------------------------------------------------------------------- entries
+
+def _crc(payload) -> bytes:
+    return zlib.crc32(payload).to_bytes(4, "little")
+
+
+def _arrays(payload: memoryview) -> tuple[dict, list[str]]:
+    """(name -> array, warnings) of an entry's payload; ValueError unless its header names only
+    MeshData's fields in their own types, positions and indices among them, and the arrays
+    fill the payload exactly.  The arrays are copies (a mesh's arrays are its own)."""
+    size = int.from_bytes(payload[:4], "little")
+    header = json.loads(bytes(payload[4:4 + size]))
+    listed, warnings = header["arrays"], header["warnings"]
+    names = [entry[0] for entry in listed]
+    if (len(set(names)) != len(names) or not {"positions", "indices"} <= set(names)
+            or not all(isinstance(text, str) for text in warnings)):
+        raise ValueError("not a mesh's arrays")
+    offset, arrays = 4 + size, {}
+    for name, dtype, shape in listed:
+        if _FIELDS.get(name) != dtype or not all(isinstance(n, int) and n >= 0 for n in shape):
+            raise ValueError(f"{name}: not a mesh array")
+        count = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        if offset + count > len(payload):
+            raise ValueError("shorter than its arrays")
+        arrays[name] = np.frombuffer(payload, dtype, count // np.dtype(dtype).itemsize,
+                                     offset).reshape(shape).copy()
+        offset += count
+    if offset != len(payload):
+        raise ValueError("longer than its arrays")
+    return arrays, warnings
