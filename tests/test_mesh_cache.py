@@ -195,3 +195,35 @@ def test_off_writes_nothing_and_an_unwritable_folder_is_no_error(tmp_path, monke
     again = obj_read.read_obj(path)
     mesh_cache.flush()  # cannot make the folder: logged at debug level, nothing raised
     _same(again, mesh)
+
+
+@pytest.mark.parametrize("lie", ["object", "negative", "duplicate", "not-list", "big-header"])
+def test_array_entries_round_trip_and_refuse_what_no_writer_makes(lie):
+    import json
+
+    from engine.io.disk_cache import pack_arrays, unpack_arrays
+
+    arrays = [("a", np.arange(6, dtype="<i8").reshape(2, 3)), ("b", np.zeros((0, 3))),
+              ("c", np.arange(4, dtype=np.uint8))]
+    payload = pack_arrays(arrays, note=["x"])
+    back, extra = unpack_arrays(payload)
+    assert extra == {"note": ["x"]} and [n for n, _ in back] == ["a", "b", "c"]
+    for (_, want), (_, got) in zip(arrays, back):
+        assert got.dtype == want.dtype and got.shape == want.shape and (got == want).all()
+    size = int.from_bytes(payload[:4], "little")
+    header = json.loads(payload[4:4 + size])
+    if lie == "object":
+        header["arrays"][0][1] = "|O"
+    elif lie == "negative":
+        header["arrays"][1][2] = [-1, 3]
+    elif lie == "duplicate":
+        header["arrays"][2][0] = "a"
+    elif lie == "not-list":
+        header["arrays"] = {"a": 1}
+    text = json.dumps(header).encode()
+    if lie == "big-header":
+        forged = (len(payload) * 2).to_bytes(4, "little") + payload[4:]
+    else:
+        forged = len(text).to_bytes(4, "little") + text + payload[4 + size:]
+    with pytest.raises(ValueError):
+        unpack_arrays(forged)

@@ -5,6 +5,7 @@ load fail."""
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -97,7 +98,11 @@ def test_a_damaged_entry_is_removed_and_the_image_decoded_again(cache, tmp_path,
     elif damage in ("header", "shape", "longer"):  # a well-formed entry of a wrong payload
         payload = bytes(blob[magic + 4:])
         size = int.from_bytes(payload[:4], "little")
-        header = {"header": b"{not json", "shape": b"[[21, 37, 4], [10, 18, 3]]",
+        listed = json.loads(payload[4:4 + size])
+        swapped = json.loads(payload[4:4 + size])
+        swapped["arrays"][1][2] = swapped["arrays"][1][2][1::-1] + [3]  # (h, w) of level 1 swapped
+        assert listed != swapped
+        header = {"header": b"{not json", "shape": json.dumps(swapped).encode(),
                   "longer": payload[4:4 + size]}[damage]
         body = payload[4 + size:] + (b"\0" if damage == "longer" else b"")
         payload = len(header).to_bytes(4, "little") + header + body

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import json
 import os
 import stat
 import sys
@@ -145,3 +146,53 @@ def prune(place: str, suffix: str, entries: int, size: int | None = None) -> Non
         total += nbytes
         if rank >= entries or (size is not None and total > size):
             remove(path)
+
+
+#: the element types an array entry may hold (nothing that numpy would read as objects)
+ARRAY_TYPES = frozenset({"|u1", "<u4", "<i4", "<i8", "<f4", "<f8"})
+
+
+def pack_arrays(arrays, **extra) -> bytes:
+    """A payload of named arrays: a JSON header (each array's name, type and shape, and the
+    ``extra`` fields) after its length, then the arrays' bytes in order.  ``arrays``:
+    (name, array) pairs of :data:`ARRAY_TYPES` (a big-endian machine's arrays are of none of
+    them: its entries are never read back)."""
+    import numpy as np
+
+    arrays = [(name, np.ascontiguousarray(a)) for name, a in arrays]
+    header = json.dumps({"arrays": [[name, a.dtype.str, list(a.shape)] for name, a in arrays],
+                         **extra}).encode()
+    return b"".join([len(header).to_bytes(4, "little"), header,
+                     *(a.tobytes() for _, a in arrays)])
+
+
+def unpack_arrays(payload, copy: bool = False) -> tuple[list, dict]:
+    """([(name, array), ...], the header's other fields) of a :func:`pack_arrays` payload: the
+    arrays read-only views of it (``copy``: arrays of their own).  Raises ValueError unless
+    the header is a list of distinct names of known types and shapes that fill the payload
+    exactly (what the names and shapes must be is the caller's to check)."""
+    import numpy as np
+
+    size = int.from_bytes(payload[:4], "little")
+    if not 0 < size <= len(payload) - 4:
+        raise ValueError("no header")
+    header = json.loads(bytes(payload[4:4 + size]))
+    listed = header.pop("arrays") if isinstance(header, dict) else None
+    if not isinstance(listed, list) or len({str(e[0]) for e in listed}) != len(listed):
+        raise ValueError("not a list of distinct arrays")
+    offset, arrays = 4 + size, []
+    for name, dtype, shape in listed:
+        if (dtype not in ARRAY_TYPES or not isinstance(shape, list)
+                or not all(isinstance(n, int) and n >= 0 for n in shape)):
+            raise ValueError(f"{name}: not an array of a known type and shape")
+        count = int(np.prod(shape, dtype=np.int64))
+        nbytes = count * np.dtype(dtype).itemsize
+        if offset + nbytes > len(payload):
+            raise ValueError("shorter than its arrays")
+        array = np.frombuffer(payload, dtype, count, offset).reshape(shape)
+        arrays.append((name, array.copy() if copy else array))
+        offset += nbytes
+    if offset != len(payload):
+        raise ValueError("longer than its arrays")
+    return arrays, header
+

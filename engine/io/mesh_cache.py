@@ -13,7 +13,7 @@ name:
   ``$XDG_CACHE_HOME/cg-scene-engine/meshes``, else ``~/.cache/cg-scene-engine/meshes``; at most
   ``MAX_ENTRIES`` and ``MAX_BYTES``, the least recently used removed first.
 - **Entry**: the arrays raw after a JSON header of their names, types and shapes and of the
-  warnings the parse logged (logged again on a hit, as the parse would have), checked with
+  warnings the parse logged (engine.io.disk_cache.pack_arrays) (logged again on a hit, as the parse would have), checked with
   CRC-32; the folder is trusted as the other caches' are (engine.io.disk_cache).  The arrays
   go through MeshData's own checks again, so no entry can give a NaN or an index out of range.
 - **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import json
 import logging
 import os
 import threading
@@ -33,8 +32,8 @@ import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
-                                  source_digest, write_entry)
+from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, private, prune,
+                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
 
 log = logging.getLogger("engine.io")
 
@@ -127,13 +126,9 @@ def flush() -> None:
     while _pending:
         place, key, mesh, warnings = _pending.pop()
         try:
-            arrays = [(name, np.ascontiguousarray(getattr(mesh, name), dtype))
-                      for name, dtype in _FIELDS.items() if getattr(mesh, name) is not None]
-            header = json.dumps({"arrays": [[name, a.dtype.str, list(a.shape)]
-                                            for name, a in arrays],
-                                 "warnings": warnings}).encode()
-            payload = b"".join([len(header).to_bytes(4, "little"), header,
-                                *(a.tobytes() for _, a in arrays)])
+            payload = pack_arrays([(name, getattr(mesh, name).astype(dtype, copy=False))
+                                   for name, dtype in _FIELDS.items()
+                                   if getattr(mesh, name) is not None], warnings=warnings)
             write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
             written.add(place)
         except (OSError, ValueError, MemoryError) as exc:
@@ -154,27 +149,15 @@ def _crc(payload) -> bytes:
     return zlib.crc32(payload).to_bytes(4, "little")
 
 
-def _arrays(payload: memoryview) -> tuple[dict, list[str]]:
-    """(name -> array, warnings) of an entry's payload; ValueError unless its header names only
-    MeshData's fields in their own types, positions and indices among them, and the arrays
-    fill the payload exactly.  The arrays are copies (a mesh's arrays are its own)."""
-    size = int.from_bytes(payload[:4], "little")
-    header = json.loads(bytes(payload[4:4 + size]))
-    listed, warnings = header["arrays"], header["warnings"]
-    names = [entry[0] for entry in listed]
-    if (len(set(names)) != len(names) or not {"positions", "indices"} <= set(names)
-            or not all(isinstance(text, str) for text in warnings)):
+def _arrays(payload) -> tuple[dict, list[str]]:
+    """(name -> array, warnings) of an entry's payload; ValueError unless it holds only
+    MeshData's fields in their own types, positions and indices among them.  The arrays are
+    copies (a mesh's arrays are its own)."""
+    listed, extra = unpack_arrays(payload, copy=True)
+    arrays = dict(listed)
+    warnings = extra.get("warnings")
+    if (not {"positions", "indices"} <= arrays.keys() or not isinstance(warnings, list)
+            or not all(isinstance(text, str) for text in warnings)
+            or any(_FIELDS.get(name) != a.dtype.str for name, a in arrays.items())):
         raise ValueError("not a mesh's arrays")
-    offset, arrays = 4 + size, {}
-    for name, dtype, shape in listed:
-        if _FIELDS.get(name) != dtype or not all(isinstance(n, int) and n >= 0 for n in shape):
-            raise ValueError(f"{name}: not a mesh array")
-        count = int(np.prod(shape)) * np.dtype(dtype).itemsize
-        if offset + count > len(payload):
-            raise ValueError("shorter than its arrays")
-        arrays[name] = np.frombuffer(payload, dtype, count // np.dtype(dtype).itemsize,
-                                     offset).reshape(shape).copy()
-        offset += count
-    if offset != len(payload):
-        raise ValueError("longer than its arrays")
     return arrays, warnings

@@ -13,7 +13,8 @@ level, and a later load of a file with the same bytes gets both without decoding
 - **Where**: ``$CGENGINE_TEXTURE_CACHE`` (a folder, or ``off``), else
   ``$XDG_CACHE_HOME/cg-scene-engine/textures``, else ``~/.cache/cg-scene-engine/textures``; at
   most ``MAX_BYTES`` and ``MAX_ENTRIES``, the least recently used removed first.
-- **Entry**: raw 8-bit arrays after a small JSON header of their shapes, checked with CRC-32
+- **Entry**: raw 8-bit arrays after a small JSON header of their shapes
+  (engine.io.disk_cache.pack_arrays), checked with CRC-32
   (a third of BLAKE2b's time on 3 MB; nothing in an entry is run, so a digest against tampering
   buys nothing here, and the folder is trusted as the scene cache's is: engine.io.disk_cache).
   A header whose sizes do not make the image's mip chain, or a payload of another length, is a
@@ -37,14 +38,14 @@ import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, peek_entry, private, prune, read_entry,
-                                  remove, source_digest, write_entry)
+from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, peek_entry, private, prune,
+                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
 
 log = logging.getLogger("engine.io")
 
 MAX_ENTRIES = 256
 MAX_BYTES = 512 << 20
-_MAGIC = b"cgengine-texture 1\n"
+_MAGIC = b"cgengine-texture 2\n"
 _SUFFIX = ".texture"
 #: the modules whose code decides the pixels an image file decodes and filters to
 _DECODER_MODULES = ("engine.io.assets", "engine.core.mipmaps")
@@ -102,8 +103,9 @@ def kept_pixels(path) -> int | None:
         size = int.from_bytes(head[:4], "little")
         if not 0 < size <= min(_HEADER_BYTES, len(head) - 4):
             raise ValueError("no header")
-        height, width, channels = (int(v) for v in json.loads(head[4:4 + size])[0])
-        if min(height, width) <= 0 or channels != 4:
+        _, dtype, shape = json.loads(head[4:4 + size])["arrays"][0]  # pack_arrays' header
+        height, width, channels = (int(v) for v in shape)
+        if dtype != "|u1" or min(height, width) <= 0 or channels != 4:
             raise ValueError("not an RGBA image")
     except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
         log.debug("texture cache: %s not used (%s)", entry, exc)
@@ -154,10 +156,8 @@ def flush() -> None:
     while _pending:
         place, key, image = _pending.pop()
         try:
-            levels = [np.ascontiguousarray(image), *mip_levels(image)[1:]]
-            header = json.dumps([list(level.shape) for level in levels]).encode()
-            payload = b"".join([len(header).to_bytes(4, "little"), header,
-                                *(level.tobytes() for level in levels)])
+            levels = [image, *mip_levels(image)[1:]]
+            payload = pack_arrays([(str(k), level) for k, level in enumerate(levels)])
             write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
             written.add(place)
         except (OSError, ValueError, MemoryError) as exc:
@@ -178,27 +178,16 @@ def _crc(payload) -> bytes:
     return zlib.crc32(payload).to_bytes(4, "little")
 
 
-def _levels(payload: memoryview) -> list[np.ndarray]:
-    """The arrays of an entry's payload, read-only views of it; ValueError unless the header's
-    shapes are an RGBA image's and then its RGB mip chain, and fill the payload exactly."""
+def _levels(payload) -> list[np.ndarray]:
+    """The arrays of an entry's payload, read-only views of it; ValueError unless they are 8-bit
+    levels shaped as an RGBA image and then its RGB mip chain."""
     from engine.core.mipmaps import mip_sizes
 
-    size = int.from_bytes(payload[:4], "little")
-    shapes = json.loads(bytes(payload[4:4 + size]))
-    if not isinstance(shapes, list) or not shapes:
-        raise ValueError("no levels")
-    height, width, channels = (int(v) for v in shapes[0])
-    expected = [[height, width, 4]] + [[h, w, 3] for w, h in mip_sizes(width, height)[1:]]
-    if shapes != expected:
+    levels = [a for _, a in unpack_arrays(payload)[0]]
+    if not levels or any(a.dtype != np.uint8 or a.ndim != 3 for a in levels):
+        raise ValueError("no 8-bit levels")
+    height, width, _ = levels[0].shape
+    expected = [(height, width, 4)] + [(h, w, 3) for w, h in mip_sizes(width, height)[1:]]
+    if [a.shape for a in levels] != expected:
         raise ValueError("its levels are not an image's mip chain")
-    offset, levels = 4 + size, []
-    for shape in shapes:
-        count = shape[0] * shape[1] * shape[2]
-        if offset + count > len(payload):
-            raise ValueError("shorter than its levels")
-        levels.append(np.frombuffer(payload, np.uint8, count, offset).reshape(shape))
-        offset += count
-    if offset != len(payload):
-        raise ValueError("longer than its levels")
     return levels
-
