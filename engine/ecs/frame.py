@@ -14,11 +14,12 @@ import numpy as np
 
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
 from engine.core.normals import directions
-from engine.core.paths import (PathDraw, build_levels, choose_levels, chunk_spheres, stretch,
+from engine.core.paths import (PATH_ERROR, PathDraw, choose_levels, chunk_spheres, stretch,
                                strip_frames)
 from engine.core.steps import CurveTranslate, is_timed
 from engine.core.transforms import cofactor3, static_step_matrix
 from engine.core.zorder import spatial_order
+from engine.io import path_cache
 
 AXIS_LENGTH = 100_000.0
 CURVE_COLOR = (1.0, 1.0, 1.0)        # the teacher's references draw the paths white
@@ -46,22 +47,23 @@ class _PathOverlay:
     def __init__(self, scene):
         arrays = scene.arrays
         loops, periods, rows, prefixes = [], [], [], []
+        identity = np.eye(4)
         for row, steps in enumerate(arrays.steps):
-            prefix = np.eye(4)
+            prefix = identity  # replaced, never changed in place
             for step in steps:
                 if isinstance(step, CurveTranslate):
                     loops.append(step.points)
                     periods.append(step.period)
                     rows.append(row)
-                    prefixes.append(prefix.copy())
+                    prefixes.append(prefix)
                     break  # after the first path the frame itself moves; only that one is drawn
                 if is_timed(step):
                     break
                 prefix = prefix @ static_step_matrix(step)
         self.rows = np.array(rows, dtype=np.int64)
         self.prefix = np.array(prefixes).reshape(-1, 4, 4)
-        self.paths = build_levels(loops, periods, key=("paths", next(_PATH_KEYS)),
-                                  color=CURVE_COLOR)
+        self.paths = path_cache.levels(loops, periods, ("paths", next(_PATH_KEYS)),
+                                       CURVE_COLOR, PATH_ERROR)
         parent = arrays.parent[self.rows]
         moving = (parent >= 0) & arrays.dynamic[np.maximum(parent, 0)]
         self.moving_loops = np.flatnonzero(moving)

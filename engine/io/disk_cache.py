@@ -1,5 +1,5 @@
 """What the on-disk caches (scene_cache: parsed world files; texture_cache: decoded images and
-their mip levels; mesh_cache: parsed models) share: where they live, which folders and files they trust, and how an entry
+their mip levels; mesh_cache: parsed models; path_cache: a scene's path chunks) share: where they live, which folders and files they trust, and how an entry
 is written and read back whole or not at all.
 
 An entry is ``magic``, a digest of the payload, the payload.  It is written to a temporary file

@@ -1,0 +1,176 @@
+"""A scene's path chunks and their finest level kept on disk, keyed on the loops' points.
+
+Building the solar system's 4014 loops into chunks (engine.core.paths.build_levels: every
+level's chord counts and errors, the chunks' bounding spheres) and sampling the finest level the
+first frame draws take 0.12-0.25 s of its time to the first frame; reading the same 24 MB back
+takes about 0.02 s.  So the scene's paths, when they have at least ``MIN_SEGMENTS`` segments,
+are kept after the first run and read back by the next one with the same loops:
+
+- **Key**: BLAKE2b of the loops' points, their periods, the finest error, the numpy version and
+  the source of engine.core.paths and engine.core.curves (a changed builder never reads an
+  old entry).  The scene file is not part of it: the same orbits in another file are a hit.
+- **Where**: ``$CGENGINE_PATH_CACHE`` (a folder, or ``off``), else
+  ``$XDG_CACHE_HOME/cg-scene-engine/paths``, else ``~/.cache/cg-scene-engine/paths``; at most
+  ``MAX_ENTRIES`` and ``MAX_BYTES``, the least recently used removed first.
+- **Entry**: PathLevels' arrays (engine.io.disk_cache.pack_arrays), and the finest level's
+  points when they were sampled, checked with CRC-32; their shapes, ranges and values are
+  checked again on reading (the folder is trusted as the other caches' are), and they are
+  read-only views of the entry (nothing changes a PathLevels' arrays).  The curves
+  themselves are rebuilt from the loops (coarser levels are sampled from them later).
+- **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
+- Any failure to read or write the cache leaves the paths built as usual (logged at debug level).
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import os
+import zlib
+
+import numpy as np
+
+from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, private, prune,
+                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
+
+log = logging.getLogger("engine.io")
+
+#: fewer segments are built in a few milliseconds
+MIN_SEGMENTS = 4096
+MAX_ENTRIES = 32
+MAX_BYTES = 512 << 20
+_MAGIC = b"cgengine-paths 1\n"
+_SUFFIX = ".paths"
+_BUILDER_MODULES = ("engine.core.paths", "engine.core.curves")
+#: PathLevels' arrays by name: their types (the ``pieces`` of level k are named ``pieces<k>``)
+_TYPES = {"seg_chunk": "<i8", "chunk_loop": "<i8", "first": "<i8", "count": "<i8",
+          "error": "<f8", "centre": "<f8", "radius": "<f8", "loop_centre": "<f8",
+          "points0": "<f8"}
+_pending: list = []  # [(folder, key, paths)]: entries written at exit
+
+
+def folder() -> str | None:
+    """The cache folder (not made yet), or None when the cache is off."""
+    return cache_folder("CGENGINE_PATH_CACHE", "paths")
+
+
+def levels(loops: list[np.ndarray], periods, key, color, finest: float):
+    """engine.core.paths.build_levels(loops, periods, key, color, finest), read back from the
+    cache when these loops were built before (the finest level's points with it), else built
+    and kept."""
+    from engine.core.paths import build_levels
+
+    name = _key(loops, periods, finest)
+    if name is not None:
+        paths = _lookup(name, loops, periods, key, color)
+        if paths is not None:
+            return paths
+    paths = build_levels(loops, periods, key, color, finest)
+    if name is not None:
+        if not _pending:
+            atexit.register(flush)
+        _pending.append((folder(), name, paths))
+    return paths
+
+
+def flush() -> None:
+    """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
+    written at exit drops the rest, without a traceback)."""
+    written = set()
+    while _pending:
+        place, name, paths = _pending.pop()
+        try:
+            arrays = [(field, getattr(paths, field)) for field in _TYPES if field != "points0"]
+            arrays += [(f"pieces{k}", np.asarray(p, np.int64)) for k, p in enumerate(paths.pieces)]
+            if 0 in paths._points:
+                arrays.append(("points0", paths._points[0]))
+            write_entry(place, name + _SUFFIX, _MAGIC, pack_arrays(arrays), _crc)
+            written.add(place)
+        except (OSError, ValueError, MemoryError) as exc:
+            log.debug("path cache: not written in %s (%s)", place, exc)
+        except KeyboardInterrupt:
+            _pending.clear()
+            return
+    for place in written:
+        try:
+            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
+        except OSError as exc:
+            log.debug("path cache: %s not pruned (%s)", place, exc)
+
+
+# ---------------------------------------------------------------------- entries
+
+def _key(loops, periods, finest: float) -> str | None:
+    """The entry name of these loops, or None (the cache off, or too few segments to keep)."""
+    if sum(len(loop) for loop in loops) < MIN_SEGMENTS or folder() is None:
+        return None
+    counts = np.array([len(loop) for loop in loops], np.int64)
+    points = np.concatenate([np.asarray(loop, np.float64).reshape(-1, 3) for loop in loops])
+    return entry_key((source_digest(_BUILDER_MODULES), np.__version__.encode(),
+                      np.float64(finest).tobytes(), counts.tobytes(),
+                      np.asarray(periods, np.float64).tobytes(), points.tobytes()))
+
+
+def _crc(payload) -> bytes:
+    return zlib.crc32(payload).to_bytes(4, "little")
+
+
+def _lookup(name: str, loops, periods, key, color):
+    """The PathLevels of entry ``name`` (None on a miss or an unusable entry)."""
+    place = folder()
+    path = os.path.join(place, name + _SUFFIX)
+    try:
+        if not private(place):
+            return None
+        return _paths(dict(unpack_arrays(read_entry(path, _MAGIC, _crc))[0]), loops, periods,
+                      key, color)
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        log.debug("path cache: %s not used (%s)", path, exc)
+        if not isinstance(exc, FileNotFoundError):
+            remove(path)
+        return None
+
+
+def _paths(arrays: dict, loops, periods, key, color):
+    """PathLevels of an entry's arrays; ValueError unless they are the chunks of ``loops``:
+    every field of its type and shape, indices in range, errors finite and growing with the
+    level, counts of at least one chord, and the finest points filling level 0's strips."""
+    from engine.core.curves import CurveSet
+    from engine.core.paths import PathLevels
+
+    levels = sum(1 for field in arrays if field.startswith("pieces"))
+    pieces = [arrays.pop(f"pieces{k}") for k in range(levels)]
+    points = arrays.pop("points0", None)
+    if (set(arrays) != set(_TYPES) - {"points0"} or not levels
+            or any(arrays[f].dtype.str != _TYPES[f] for f in arrays)):
+        raise ValueError("not a set of path chunks")
+    curves = CurveSet(loops, periods)
+    segments, chunks = int(curves.counts.sum()), len(arrays["chunk_loop"])
+    shapes = {"seg_chunk": (segments,), "chunk_loop": (chunks,), "first": (chunks, levels),
+              "count": (chunks, levels), "error": (chunks, levels), "centre": (chunks, 3),
+              "radius": (chunks,), "loop_centre": (len(loops), 3)}
+    first, count, error = arrays["first"], arrays["count"], arrays["error"]
+    if (any(arrays[f].shape != shape for f, shape in shapes.items())
+            or any(p.shape != (segments,) or p.dtype != np.int64 or (p < 1).any()
+                   for p in pieces)
+            or not _within(arrays["chunk_loop"], len(loops))
+            or not _within(arrays["seg_chunk"], chunks)
+            or (count < 2).any() or (first < 0).any()
+            or not all(np.isfinite(arrays[f]).all() for f in ("error", "centre", "radius",
+                                                              "loop_centre"))
+            or (np.diff(error, axis=1) < 0).any()):
+        raise ValueError("its chunks are not these loops'")
+    paths = PathLevels(key, curves, pieces, arrays["seg_chunk"], arrays["chunk_loop"], first,
+                       count, error, arrays["centre"], arrays["radius"], arrays["loop_centre"],
+                       tuple(color))
+    if points is not None:
+        if (points.dtype != np.float64 or points.shape != (int(count[:, 0].sum()), 3)
+                or (first[:, 0] + count[:, 0] > len(points)).any()
+                or not np.isfinite(points).all()):
+            raise ValueError("its finest points are not its strips'")
+        paths._points[0] = points
+    return paths
+
+
+def _within(index: np.ndarray, n: int) -> bool:
+    return not len(index) or (int(index.min()) >= 0 and int(index.max()) < n)
