@@ -22,6 +22,19 @@ chords over the same cache lines.  (Cutting chords into equal pieces for a secon
 every lane equally busy, was slower: the pieces' writes and reads cost more than the idle lanes.)
 It is also one rule on both backends: gl and soft light the same pixels.
 
+Measured on the solar system and left out (llvmpipe, 2 threads): the depth fetch is about half
+the pass, but llvmpipe runs both sides of a branch and a loop's body whenever one lane needs
+it, so no per-pixel test can skip a fetch (a fetch behind a never-taken branch costs the same);
+a mesh-free-tile test per chord saves as many fetches as it costs (the belt's asteroids touch
+92 % of its chords' 16-pixel tiles).  An imageLoad of an R32F copy of the depth is 8-12 %
+faster than the texelFetch, but the copy would be a second output of every program drawn
+before the paths.  Thinning the belt's chords by a screen density grid (a hash per loop
+against K / density, the grid's edges kept) keeps MAE under 0.002, but even with the grid
+given for free it gains under 10 %: lanes must decide alike to skip work, so the chunks must
+be sorted by their hash, which costs the cache locality of space order (+20 %).  Building the
+next frame on a second thread while the pass runs (the dispatch through ctypes, which lets go
+of the GIL) gains 6-8 %: the pass already keeps both cores busy.
+
 Every path of a set has one colour, so which fragment wins a pixel does not matter and the
 colour needs no ordering or atomics; the frame's depth buffer does not get the paths' depth
 (nothing later in a frame tests against it: the backend draws paths last).  :meth:`depth` gives
