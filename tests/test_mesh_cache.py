@@ -227,3 +227,14 @@ def test_array_entries_round_trip_and_refuse_what_no_writer_makes(lie):
         forged = len(text).to_bytes(4, "little") + text + payload[4 + size:]
     with pytest.raises(ValueError):
         unpack_arrays(forged)
+
+
+def test_meshes_waiting_for_exit_are_written_early_past_a_cap(cache, tmp_path, monkeypatch):
+    first, second = _model(tmp_path, name="a.3d"), _model(tmp_path, name="b.3d", slices=41)
+    size = mesh_cache._nbytes(obj_read.read_obj(first))
+    monkeypatch.setattr(mesh_cache, "MAX_PENDING", size + 1)
+    assert not _entries(cache) and len(mesh_cache._pending) == 1
+    obj_read.read_obj(second)  # the two would pass the cap: the first is written now
+    assert len(_entries(cache)) == 1 and len(mesh_cache._pending) == 1
+    mesh_cache.flush()
+    assert len(_entries(cache)) == 2

@@ -169,3 +169,12 @@ def test_few_segments_off_and_an_unwritable_folder_keep_nothing(tmp_path, monkey
     _, again = _drawn(scene)
     path_cache.flush()  # cannot make the folder: logged at debug level, nothing raised
     assert (again == image).all()
+
+
+def test_only_the_latest_scenes_paths_wait_for_exit(cache, tmp_path):
+    _drawn(_belt(tmp_path))
+    assert len(path_cache._pending) == 1 and not _entries(cache)
+    other = tmp_path / "other"
+    other.mkdir()
+    _drawn(_belt(other, tilt=0.3))
+    assert len(path_cache._pending) == 1 and len(_entries(cache)) == 1

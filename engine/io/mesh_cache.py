@@ -41,6 +41,8 @@ log = logging.getLogger("engine.io")
 MIN_BYTES = 32 << 10
 MAX_ENTRIES = 256
 MAX_BYTES = 512 << 20
+#: bytes of meshes held for writing at exit before they are written at once
+MAX_PENDING = 256 << 20
 _MAGIC = b"cgengine-mesh 1\n"
 _SUFFIX = ".mesh"
 #: the modules whose code decides what a model file reads as
@@ -110,13 +112,21 @@ def warnings_said():
 
 def keep(key: str, mesh, warnings: list[str]) -> None:
     """Keep ``mesh`` (just parsed from the file of ``key``, saying ``warnings``), written at the
-    process's exit."""
+    process's exit -- or now, before it, once the meshes waiting hold more than
+    ``MAX_PENDING`` bytes (a long run that loads many big models holds no more than that for
+    the cache)."""
     place = folder()
     if place is None:
         return
     if not _pending:
         atexit.register(flush)
+    elif sum(_nbytes(waiting[2]) for waiting in _pending) + _nbytes(mesh) > MAX_PENDING:
+        flush()
     _pending.append((place, key, mesh, list(warnings)))
+
+
+def _nbytes(mesh) -> int:
+    return sum(getattr(mesh, name).nbytes for name in _FIELDS if getattr(mesh, name) is not None)
 
 
 def flush() -> None:

@@ -66,8 +66,10 @@ def levels(loops: list[np.ndarray], periods, key, color, finest: float):
         if paths is not None:
             return paths
     paths = build_levels(loops, periods, key, color, finest)
-    if name is not None:
-        if not _pending:
+    if name is not None:  # written at exit; only the latest scene's waits (an earlier one's
+        if _pending:      # is written now: a long run holds one scene's paths for the cache)
+            flush()
+        else:
             atexit.register(flush)
         _pending.append((folder(), name, paths))
     return paths
