@@ -89,14 +89,23 @@ def test_a_hit_gives_the_built_chunks_and_finest_level_and_the_same_pixels(cache
     assert (image_again == image).all() and (image > 200).all(axis=2).sum() > 500
 
 
-def test_other_loops_are_a_miss_and_an_unsampled_finest_level_is_sampled(cache, tmp_path):
+def test_other_loops_are_a_miss_and_an_unsampled_finest_level_is_kept_later(cache, tmp_path):
+    from engine.io.disk_cache import read_entry, unpack_arrays
+
+    def kept():
+        (entry,) = _entries(cache)
+        blob = read_entry(str(entry), path_cache._MAGIC, path_cache._crc)
+        return {name for name, _ in unpack_arrays(blob)[0]}
+
     scene = _belt(tmp_path)
     built, image = _drawn(scene)
     built._points.pop(0)  # as if never drawn: the entry holds no points
     path_cache.flush()
-    again, image_again = _drawn(scene)
-    assert 0 not in again._points or (again._points[0] == built.points(0)).all()
-    assert (image_again == image).all()
+    assert "points0" not in kept()
+    again, image_again = _drawn(scene)  # a hit; this run samples the finest level itself
+    assert (again._points[0] == built.points(0)).all() and (image_again == image).all()
+    path_cache.flush()
+    assert "points0" in kept()  # the entry completed
     other = tmp_path / "other"
     other.mkdir()
     tilted = _belt(other, tilt=0.5)

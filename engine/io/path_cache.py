@@ -61,17 +61,21 @@ def levels(loops: list[np.ndarray], periods, key, color, finest: float):
     from engine.core.paths import build_levels
 
     name = _key(loops, periods, finest)
-    if name is not None:
-        paths = _lookup(name, loops, periods, key, color)
-        if paths is not None:
-            return paths
-    paths = build_levels(loops, periods, key, color, finest)
-    if name is not None:  # written at exit; only the latest scene's waits (an earlier one's
-        if _pending:      # is written now: a long run holds one scene's paths for the cache)
-            flush()
-        else:
-            atexit.register(flush)
-        _pending.append((folder(), name, paths))
+    if name is None:
+        return build_levels(loops, periods, key, color, finest)
+    paths = _lookup(name, loops, periods, key, color)
+    if paths is not None and 0 in paths._points:
+        return paths
+    if paths is None:
+        paths = build_levels(loops, periods, key, color, finest)
+    # written at exit (an entry read without the finest level: again if this run samples it);
+    # only the latest scene's waits, an earlier one's is written now: a long run holds one
+    # scene's paths for the cache
+    if _pending:
+        flush()
+    else:
+        atexit.register(flush)
+    _pending.append((folder(), name, paths))
     return paths
 
 
@@ -81,6 +85,8 @@ def flush() -> None:
     written = set()
     while _pending:
         place, name, paths = _pending.pop()
+        if 0 not in paths._points and os.path.exists(os.path.join(place, name + _SUFFIX)):
+            continue  # read back without the finest level, and this run did not sample it
         try:
             arrays = [(field, getattr(paths, field)) for field in _TYPES if field != "points0"]
             arrays += [(f"pieces{k}", np.asarray(p, np.int64)) for k, p in enumerate(paths.pieces)]
