@@ -1,6 +1,7 @@
 """What the on-disk caches (scene_cache: parsed world files; texture_cache: decoded images and
-their mip levels; mesh_cache: parsed models; path_cache: a scene's path chunks) share: where they live, which folders and files they trust, and how an entry
-is written and read back whole or not at all.
+their mip levels; mesh_cache: parsed models; path_cache: a scene's path chunks) share: where
+they live, which folders and files they trust, how an entry is written and read back whole or
+not at all, and the one format of entries made of arrays (:func:`pack_arrays`).
 
 An entry is ``magic``, a digest of the payload, the payload.  It is written to a temporary file
 of its own (O_EXCL, mode 0600) and renamed into place, so a reader never sees half of one; it

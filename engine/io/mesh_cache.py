@@ -13,9 +13,10 @@ name:
   ``$XDG_CACHE_HOME/cg-scene-engine/meshes``, else ``~/.cache/cg-scene-engine/meshes``; at most
   ``MAX_ENTRIES`` and ``MAX_BYTES``, the least recently used removed first.
 - **Entry**: the arrays raw after a JSON header of their names, types and shapes and of the
-  warnings the parse logged (engine.io.disk_cache.pack_arrays) (logged again on a hit, as the parse would have), checked with
-  CRC-32; the folder is trusted as the other caches' are (engine.io.disk_cache).  The arrays
-  go through MeshData's own checks again, so no entry can give a NaN or an index out of range.
+  warnings the parse logged (engine.io.disk_cache.pack_arrays; the warnings are logged again
+  on a hit, as the parse would have), checked with CRC-32; the folder is trusted as the other
+  caches' are (engine.io.disk_cache).  The arrays go through MeshData's own checks again, so
+  no entry can give a NaN or an index out of range.
 - **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
 - Any failure to read or write the cache leaves the file parsed as usual (logged at debug level
   only); a file that does not parse is never kept.
