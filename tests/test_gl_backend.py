@@ -198,6 +198,7 @@ def test_gl_textures_hold_the_soft_backends_mip_levels(size):
                 gl.glGetTexImage(GL_TEXTURE_2D, k, GL_RGBA, GL_UNSIGNED_BYTE,
                                  got.ctypes.data_as(ctypes.c_void_p))
                 assert np.array_equal(got[..., :3], expected), k
+                assert k == 0 or (got[..., 3] == 255).all(), k  # uploaded as RGB: opaque
             gl.glBindTexture(GL_TEXTURE_2D, 0)
     finally:
         backend.close()
