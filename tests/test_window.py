@@ -504,8 +504,8 @@ def test_panel_modes_time_slider_pause_and_speed(window_class, close_scene):
 
 def test_the_panel_starts_after_the_first_frame(window_class, scene, monkeypatch):
     """Importing imgui and making the panel's font atlas is no part of the first frame: that
-    frame draws the scene alone (no panel, no text HUD, whose label loads a font), and the
-    panel is there from the second frame on."""
+    frame draws the scene alone (no panel, no text HUD, whose label loads a font) and goes to
+    the screen before the import; the panel is there from the second frame on."""
     _panel_or_skip()
     from engine.window import panel
 
@@ -517,10 +517,11 @@ def test_the_panel_starts_after_the_first_frame(window_class, scene, monkeypatch
     try:
         assert win.panel is None and started == []
         win.dispatch_event("on_draw")
+        assert started == [] and win.panel is None  # the frame is swapped in before it
+        win.dispatch_event("on_draw")
         assert started == [1] and win.panel is not None
         assert win._hud is None  # the text HUD was never made
-        win.dispatch_event("on_draw")
-        assert started == [1] and "Menu" in win.panel.rects  # drawn from frame 2 on
+        assert "Menu" in win.panel.rects  # drawn from frame 2 on
     finally:
         win.close()
 
@@ -534,6 +535,7 @@ def test_without_imgui_the_text_hud_says_how_to_get_the_panel(window_class, scen
     win = open_window(window_class, scene, "soft", visible=False)
     try:
         assert win.panel is None
+        win.dispatch_event("on_draw")  # the first frame: the scene alone
         win.dispatch_event("on_draw")
         assert "for the Menu panel: pip install 'cg-scene-engine[panel]'" in win.hud_text()
         assert "entities drawn" in win.hud_text()
@@ -677,8 +679,8 @@ def test_the_panels_input_maps_pyglets_keys_and_imports_no_pyopengl(tmp_path):
               "win = make_window_class()(scene, 'soft', visible=False)\n"
               "win._enable_event_queue = False\n"
               "win.dispatch_event('on_draw')  # the first frame: then the panel starts\n"
-              "assert win.panel is not None, win.panel_note\n"
               "win.dispatch_event('on_draw')\n"
+              "assert win.panel is not None, win.panel_note\n"
               "print(sorted(m for m in sys.modules if m == 'OpenGL' or m.startswith('OpenGL.')))\n"
               "win.close()\n")
     root = str(Path(__file__).resolve().parents[1])

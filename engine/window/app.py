@@ -110,15 +110,18 @@ def make_window_class():
             self.fps, self.frames_drawn, self.fps_samples = 0.0, 0, []
             self._frames, self._fps_clock, self._shots = 0, time.perf_counter(), 0
             self.panel, self.panel_note = None, ""
-            self._panel_due = panel  # started once the first frame is drawn (_start_panel)
+            self._panel_due = panel  # started once the first frame is shown (_start_panel)
+            self._first_said = False  # --print-fps's first-frame line
             self.init_overlays("")
             gl_error()  # set-up's own flags are not the first frame's fault
 
         def _start_panel(self) -> None:
-            """The Menu panel, started once the first frame is drawn: importing imgui and
-            making its font atlas (about 0.1 s) is nothing the first frame needs, which shows
-            neither the panel nor the text HUD.  Without imgui, or when it fails, the text HUD
-            says how to get it, and stderr why."""
+            """The Menu panel, started before the second frame is drawn: importing imgui and
+            making its font atlas (0.1-0.2 s) is nothing the first frame needs, which shows
+            neither the panel nor the text HUD -- and the first frame is on the screen by
+            then (started after drawing it, the swap that shows it waited for the import).
+            Without imgui, or when it fails, the text HUD says how to get it, and stderr
+            why."""
             self._panel_due = False
             hint = menu.available()
             if not hint:
@@ -136,6 +139,8 @@ def make_window_class():
 
         def on_draw(self):
             self.switch_to()
+            if self._panel_due and self.frames_drawn:
+                self._start_panel()
             self.clear()
             try:
                 self.draw_scene()
@@ -163,13 +168,15 @@ def make_window_class():
             self.draw_text_overlays(with_hud=self.show_hud and self.panel is None
                                     and not self._panel_due)
             self.check_gl("drawing the HUD")
-            if self.frames_drawn == 1 and self.print_fps:
-                pyglet.gl.glFinish()  # drawn, not only queued
+
+        def flip(self):
+            super().flip()
+            if self.frames_drawn == 1 and self.print_fps and not self._first_said:
+                self._first_said = True
+                pyglet.gl.glFinish()  # shown: drawn and swapped, not only queued
                 age = process_seconds()
                 if age is not None:
                     print(f"first frame {age:.2f} s after the process started", flush=True)
-            if self._panel_due:
-                self._start_panel()
 
         def _count_frame(self) -> None:
             """The FPS counter: frames over each second of wall time."""
