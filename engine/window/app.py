@@ -190,6 +190,7 @@ def make_window_class():
                     print(f"fps {self.fps:.1f}", flush=True)
 
         print_fps = False
+        frames_drawn, _first_said = 0, False  # until _set_up (a platform may swap before it)
 
         def screenshot(self) -> Path | None:
             """Save the last frame (without the HUD) as a PNG, and say where; returns its path
