@@ -5,7 +5,6 @@ damaged or lying entry, an unusable folder -- can make a model wrong or a load f
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,10 @@ import pytest
 
 from engine.core.errors import FormatError
 from engine.io import mesh_cache, obj_read, write_3d
+from engine.io.disk_cache import crc32
 from generator.registry import default_registry
+from tests.cachecheck import damage as damaged
+from tests.cachecheck import foreign_entries_are_not_read
 
 
 @pytest.fixture
@@ -100,7 +102,7 @@ def _rewrite(entry: Path, header: dict | None = None, body=None) -> None:
     text = json.dumps(header if header is not None else old).encode()
     rest = body(payload[4 + size:], old) if body else payload[4 + size:]
     new = len(text).to_bytes(4, "little") + text + rest
-    entry.write_bytes(mesh_cache._MAGIC + mesh_cache._crc(new) + new)
+    entry.write_bytes(mesh_cache._MAGIC + crc32(new) + new)
 
 
 @pytest.mark.parametrize("damage", ["truncate", "flip", "dtype", "missing", "nan", "index",
@@ -110,12 +112,8 @@ def test_a_damaged_or_lying_entry_is_removed_and_the_file_parsed_again(cache, tm
     mesh = obj_read.read_obj(path)
     mesh_cache.flush()
     (entry,) = _entries(cache)
-    if damage == "truncate":
-        entry.write_bytes(entry.read_bytes()[:entry.stat().st_size // 2])
-    elif damage == "flip":
-        blob = bytearray(entry.read_bytes())
-        blob[-3] ^= 0x10
-        entry.write_bytes(bytes(blob))
+    if damage in ("truncate", "flip"):
+        damaged(entry, damage)
     elif damage == "dtype":  # positions said to be float32: not MeshData's own type
         _rewrite(entry, {"arrays": [[n, "<f4" if n == "positions" else t, s]
                                     for n, t, s in _header(entry)["arrays"]], "warnings": []})
@@ -170,17 +168,7 @@ def test_small_broken_and_foreign_files_are_never_kept(cache, tmp_path):
     obj_read.read_obj(path)
     mesh_cache.flush()
     (entry,) = _entries(cache)
-    key = entry.name[:-len(".mesh")]
-    cache.chmod(0o777)  # others may write the folder: nothing in it is trusted
-    assert mesh_cache.lookup(key) is None
-    cache.chmod(0o700)
-    target = tmp_path / "target"
-    entry.rename(target)
-    entry.symlink_to(target)
-    assert mesh_cache.lookup(key) is None  # a symlink is not followed: it is removed
-    assert not entry.is_symlink() and target.exists()
-    os.mkfifo(entry)
-    assert mesh_cache.lookup(key) is None  # a FIFO is never waited on
+    foreign_entries_are_not_read(cache, entry, mesh_cache.lookup, tmp_path)
 
 
 def test_off_writes_nothing_and_an_unwritable_folder_is_no_error(tmp_path, monkeypatch):

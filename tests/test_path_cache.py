@@ -12,8 +12,10 @@ from engine.core.frame import RenderOptions
 from engine.ecs.frame import build_frame
 from engine.ecs.scene import load_scene
 from engine.io import path_cache, write_3d
+from engine.io.disk_cache import crc32
 from engine.render.offscreen import backend_for
 from generator.registry import default_registry
+from tests.cachecheck import damage
 
 FIELDS = ("seg_chunk", "chunk_loop", "first", "count", "error", "centre", "radius",
           "loop_centre")
@@ -94,7 +96,7 @@ def test_other_loops_are_a_miss_and_an_unsampled_finest_level_is_kept_later(cach
 
     def kept():
         (entry,) = _entries(cache)
-        blob = read_entry(str(entry), path_cache._MAGIC, path_cache._crc)
+        blob = read_entry(str(entry), path_cache._MAGIC, crc32)
         return {name for name, _ in unpack_arrays(blob)[0]}
 
     scene = _belt(tmp_path)
@@ -123,7 +125,7 @@ def _forge(entry, change):
     arrays = {name: a.copy() for name, a in unpack_arrays(blob)[0]}
     change(arrays)
     payload = pack_arrays(list(arrays.items()))
-    entry.write_bytes(path_cache._MAGIC + path_cache._crc(payload) + payload)
+    entry.write_bytes(path_cache._MAGIC + crc32(payload) + payload)
 
 
 LIES = {
@@ -146,12 +148,8 @@ def test_a_damaged_or_lying_entry_is_removed_and_the_paths_built_again(cache, tm
     built, image = _drawn(scene)
     path_cache.flush()
     (entry,) = _entries(cache)
-    if lie == "truncate":
-        entry.write_bytes(entry.read_bytes()[:entry.stat().st_size // 3])
-    elif lie == "flip":
-        blob = bytearray(entry.read_bytes())
-        blob[len(blob) // 2] ^= 0x08
-        entry.write_bytes(bytes(blob))
+    if lie in ("truncate", "flip"):
+        damage(entry, lie)
     else:
         _forge(entry, LIES[lie])
     again, image_again = _drawn(scene)

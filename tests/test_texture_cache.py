@@ -15,7 +15,9 @@ from PIL import Image
 
 from engine.core import mipmaps
 from engine.io import assets, texture_cache
+from engine.io.disk_cache import crc32
 from engine.io.scene_desc import AssetRef
+from tests.cachecheck import foreign_entries_are_not_read
 
 
 @pytest.fixture
@@ -106,7 +108,7 @@ def test_a_damaged_entry_is_removed_and_the_image_decoded_again(cache, tmp_path,
                   "longer": payload[4:4 + size]}[damage]
         body = payload[4 + size:] + (b"\0" if damage == "longer" else b"")
         payload = len(header).to_bytes(4, "little") + header + body
-        blob = bytearray(texture_cache._MAGIC + texture_cache._crc(payload) + payload)
+        blob = bytearray(texture_cache._MAGIC + crc32(payload) + payload)
     entry.write_bytes(bytes(blob))
     again, _ = _load(path)
     assert (again == image).all()
@@ -120,17 +122,7 @@ def test_foreign_folders_files_and_links_are_not_read(cache, tmp_path):
     _load(path)
     texture_cache.flush()
     (entry,) = _entries(cache)
-    key = entry.name[:-len(".texture")]
-    cache.chmod(0o777)  # others may write the folder: nothing in it is trusted
-    assert texture_cache.lookup(key) is None
-    cache.chmod(0o700)
-    target = tmp_path / "target"
-    entry.rename(target)
-    entry.symlink_to(target)
-    assert texture_cache.lookup(key) is None  # a symlink is not followed: it is removed
-    assert not entry.is_symlink() and target.exists()
-    os.mkfifo(entry)
-    assert texture_cache.lookup(key) is None  # a FIFO is never waited on
+    foreign_entries_are_not_read(cache, entry, texture_cache.lookup, tmp_path)
 
 
 def test_off_writes_nothing_and_an_unwritable_folder_is_no_error(tmp_path, monkeypatch):

@@ -1,7 +1,8 @@
 """What the on-disk caches (scene_cache: parsed world files; texture_cache: decoded images and
 their mip levels; mesh_cache: parsed models; path_cache: a scene's path chunks) share: where
 they live, which folders and files they trust, how an entry is written and read back whole or
-not at all, and the one format of entries made of arrays (:func:`pack_arrays`).
+not at all (:func:`read_usable`, :func:`write_pending`), and the one format of entries made of
+arrays (:func:`pack_arrays`, checked with :func:`crc32`).
 
 An entry is ``magic``, a digest of the payload, the payload.  It is written to a temporary file
 of its own (O_EXCL, mode 0600) and renamed into place, so a reader never sees half of one; it
@@ -16,9 +17,16 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import logging
 import os
 import stat
 import sys
+import zlib
+
+log = logging.getLogger("engine.io")
+
+#: what reading or using an entry raises when it is missing, foreign, damaged or lying
+ENTRY_ERRORS = (OSError, ValueError, KeyError, TypeError, IndexError)
 
 
 def cache_folder(variable: str, name: str) -> str | None:
@@ -111,6 +119,57 @@ def peek_entry(path: str, magic: bytes, digest_size: int, count: int) -> bytes:
     return head[len(magic) + digest_size:]
 
 
+def crc32(payload) -> bytes:
+    """The digest of the array caches' entries: nothing in them is run, so a digest against
+    tampering buys nothing there, and CRC-32 takes a third of BLAKE2b's time."""
+    return zlib.crc32(payload).to_bytes(4, "little")
+
+
+def read_usable(place: str, name: str, magic: bytes, digest, use, what: str,
+                errors=ENTRY_ERRORS):
+    """``use(payload)`` of the entry ``name`` of the folder ``place``, or None: on a miss, in a
+    folder that is not private, or when reading or using it raises one of ``errors`` -- then
+    the entry is removed (logged at debug level, ``what`` naming the cache) and made anew."""
+    path = os.path.join(place, name)
+    try:
+        if not private(place):
+            return None
+        return use(read_entry(path, magic, digest))
+    except errors as exc:
+        log.debug("%s: %s not used (%s)", what, path, exc)
+        if not isinstance(exc, FileNotFoundError):
+            remove(path)
+        return None
+
+
+def write_pending(pending: list, what: str, suffix: str, magic: bytes, digest, payload,
+                  entries: int, size: int | None = None) -> None:
+    """Write the entries waiting in ``pending`` -- (folder, key, ...) each, its payload
+    ``payload(item)`` (None: nothing to write) -- then prune each folder written to ``entries``
+    and ``size``.  Errors are logged at debug level (``what`` naming the cache); Ctrl-C while
+    they are written at exit drops the rest, without a traceback."""
+    written = set()
+    while pending:
+        item = pending.pop()
+        place, key = item[0], item[1]
+        try:
+            data = payload(item)
+            if data is None:
+                continue
+            write_entry(place, key + suffix, magic, data, digest)
+            written.add(place)
+        except (OSError, ValueError, MemoryError) as exc:
+            log.debug("%s: not written in %s (%s)", what, place, exc)
+        except KeyboardInterrupt:
+            pending.clear()
+            return
+    for place in written:
+        try:
+            prune(place, suffix, entries, size)
+        except OSError as exc:
+            log.debug("%s: %s not pruned (%s)", what, place, exc)
+
+
 def write_entry(place: str, name: str, magic: bytes, payload, digest) -> None:
     """Write ``payload`` (bytes-like) as the entry ``name`` of the folder ``place`` (made,
     private, when missing).  Raises OSError when the folder is not private or the disk says
@@ -174,18 +233,9 @@ def unpack_arrays(payload, copy: bool = False) -> tuple[list, dict]:
     exactly (what the names and shapes must be is the caller's to check)."""
     import numpy as np
 
-    size = int.from_bytes(payload[:4], "little")
-    if not 0 < size <= len(payload) - 4:
-        raise ValueError("no header")
-    header = json.loads(bytes(payload[4:4 + size]))
-    listed = header.pop("arrays") if isinstance(header, dict) else None
-    if not isinstance(listed, list) or len({str(e[0]) for e in listed}) != len(listed):
-        raise ValueError("not a list of distinct arrays")
+    size, listed, header = _array_header(payload)
     offset, arrays = 4 + size, []
     for name, dtype, shape in listed:
-        if (dtype not in ARRAY_TYPES or not isinstance(shape, list)
-                or not all(isinstance(n, int) and n >= 0 for n in shape)):
-            raise ValueError(f"{name}: not an array of a known type and shape")
         count = int(np.prod(shape, dtype=np.int64))
         nbytes = count * np.dtype(dtype).itemsize
         if offset + nbytes > len(payload):
@@ -197,3 +247,24 @@ def unpack_arrays(payload, copy: bool = False) -> tuple[list, dict]:
         raise ValueError("longer than its arrays")
     return arrays, header
 
+
+def peek_arrays(path: str, magic: bytes, digest_size: int, limit: int = 4096) -> list:
+    """[[name, type, shape], ...] of the :func:`pack_arrays` entry at ``path``, from a header of
+    at most ``limit`` bytes, nothing else read (its digest unchecked: :func:`peek_entry`)."""
+    return _array_header(peek_entry(path, magic, digest_size, 4 + limit))[1]
+
+
+def _array_header(payload) -> tuple[int, list, dict]:
+    """(its size, [[name, type, shape], ...], the other fields) of a pack_arrays header."""
+    size = int.from_bytes(payload[:4], "little")
+    if not 0 < size <= len(payload) - 4:
+        raise ValueError("no header")
+    header = json.loads(bytes(payload[4:4 + size]))
+    listed = header.pop("arrays") if isinstance(header, dict) else None
+    if not isinstance(listed, list) or len({str(e[0]) for e in listed}) != len(listed):
+        raise ValueError("not a list of distinct arrays")
+    for name, dtype, shape in listed:
+        if (dtype not in ARRAY_TYPES or not isinstance(shape, list)
+                or not all(isinstance(n, int) and n >= 0 for n in shape)):
+            raise ValueError(f"{name}: not an array of a known type and shape")
+    return size, listed, header

@@ -27,14 +27,12 @@ from __future__ import annotations
 import atexit
 import contextlib
 import logging
-import os
 import threading
-import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, private, prune,
-                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
+from engine.io.disk_cache import (cache_folder, crc32, entry_key, pack_arrays, read_usable,
+                                  source_digest, unpack_arrays, write_pending)
 
 log = logging.getLogger("engine.io")
 
@@ -75,17 +73,15 @@ def lookup(key: str):
     place = folder()
     if place is None:
         return None
-    path = os.path.join(place, key + _SUFFIX)
-    try:
-        if not private(place):
-            return None
-        arrays, warnings = _arrays(read_entry(path, _MAGIC, _crc))
-        mesh = MeshData(**arrays)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        log.debug("mesh cache: %s not used (%s)", path, exc)
-        if not isinstance(exc, FileNotFoundError):
-            remove(path)
+
+    def use(payload):
+        arrays, warnings = _arrays(payload)
+        return MeshData(**arrays), warnings
+
+    found = read_usable(place, key + _SUFFIX, _MAGIC, crc32, use, "mesh cache")
+    if found is None:
         return None
+    mesh, warnings = found
     for text in warnings:
         log.warning("%s", text)
     return mesh
@@ -133,32 +129,17 @@ def _nbytes(mesh) -> int:
 def flush() -> None:
     """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
     written at exit drops the rest, without a traceback)."""
-    written = set()
-    while _pending:
-        place, key, mesh, warnings = _pending.pop()
-        try:
-            payload = pack_arrays([(name, getattr(mesh, name).astype(dtype, copy=False))
-                                   for name, dtype in _FIELDS.items()
-                                   if getattr(mesh, name) is not None], warnings=warnings)
-            write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
-            written.add(place)
-        except (OSError, ValueError, MemoryError) as exc:
-            log.debug("mesh cache: not written in %s (%s)", place, exc)
-        except KeyboardInterrupt:
-            _pending.clear()
-            return
-    for place in written:
-        try:
-            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
-        except OSError as exc:
-            log.debug("mesh cache: %s not pruned (%s)", place, exc)
+    def payload(item):
+        _, _, mesh, warnings = item
+        return pack_arrays([(name, getattr(mesh, name).astype(dtype, copy=False))
+                            for name, dtype in _FIELDS.items() if getattr(mesh, name) is not None],
+                           warnings=warnings)
+
+    write_pending(_pending, "mesh cache", _SUFFIX, _MAGIC, crc32, payload, MAX_ENTRIES,
+                  MAX_BYTES)
 
 
 # ---------------------------------------------------------------------- entries
-
-def _crc(payload) -> bytes:
-    return zlib.crc32(payload).to_bytes(4, "little")
-
 
 def _arrays(payload) -> tuple[dict, list[str]]:
     """(name -> array, warnings) of an entry's payload; ValueError unless it holds only

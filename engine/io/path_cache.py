@@ -26,12 +26,11 @@ from __future__ import annotations
 import atexit
 import logging
 import os
-import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, private, prune,
-                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
+from engine.io.disk_cache import (cache_folder, crc32, entry_key, pack_arrays, read_usable,
+                                  source_digest, unpack_arrays, write_pending)
 
 log = logging.getLogger("engine.io")
 
@@ -82,28 +81,18 @@ def levels(loops: list[np.ndarray], periods, key, color, finest: float):
 def flush() -> None:
     """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
     written at exit drops the rest, without a traceback)."""
-    written = set()
-    while _pending:
-        place, name, paths = _pending.pop()
+    def payload(item):
+        place, name, paths = item
         if 0 not in paths._points and os.path.exists(os.path.join(place, name + _SUFFIX)):
-            continue  # read back without the finest level, and this run did not sample it
-        try:
-            arrays = [(field, getattr(paths, field)) for field in _TYPES if field != "points0"]
-            arrays += [(f"pieces{k}", np.asarray(p, np.int64)) for k, p in enumerate(paths.pieces)]
-            if 0 in paths._points:
-                arrays.append(("points0", paths._points[0]))
-            write_entry(place, name + _SUFFIX, _MAGIC, pack_arrays(arrays), _crc)
-            written.add(place)
-        except (OSError, ValueError, MemoryError) as exc:
-            log.debug("path cache: not written in %s (%s)", place, exc)
-        except KeyboardInterrupt:
-            _pending.clear()
-            return
-    for place in written:
-        try:
-            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
-        except OSError as exc:
-            log.debug("path cache: %s not pruned (%s)", place, exc)
+            return None  # read back without the finest level, and this run did not sample it
+        arrays = [(field, getattr(paths, field)) for field in _TYPES if field != "points0"]
+        arrays += [(f"pieces{k}", np.asarray(p, np.int64)) for k, p in enumerate(paths.pieces)]
+        if 0 in paths._points:
+            arrays.append(("points0", paths._points[0]))
+        return pack_arrays(arrays)
+
+    write_pending(_pending, "path cache", _SUFFIX, _MAGIC, crc32, payload, MAX_ENTRIES,
+                  MAX_BYTES)
 
 
 # ---------------------------------------------------------------------- entries
@@ -119,24 +108,11 @@ def _key(loops, periods, finest: float) -> str | None:
                       np.asarray(periods, np.float64).tobytes(), points.tobytes()))
 
 
-def _crc(payload) -> bytes:
-    return zlib.crc32(payload).to_bytes(4, "little")
-
-
 def _lookup(name: str, loops, periods, key, color):
     """The PathLevels of entry ``name`` (None on a miss or an unusable entry)."""
-    place = folder()
-    path = os.path.join(place, name + _SUFFIX)
-    try:
-        if not private(place):
-            return None
-        return _paths(dict(unpack_arrays(read_entry(path, _MAGIC, _crc))[0]), loops, periods,
-                      key, color)
-    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
-        log.debug("path cache: %s not used (%s)", path, exc)
-        if not isinstance(exc, FileNotFoundError):
-            remove(path)
-        return None
+    return read_usable(folder(), name + _SUFFIX, _MAGIC, crc32,
+                       lambda payload: _paths(dict(unpack_arrays(payload)[0]), loops, periods,
+                                              key, color), "path cache")
 
 
 def _paths(arrays: dict, loops, periods, key, color):

@@ -34,12 +34,11 @@ import dataclasses
 import hashlib
 import io
 import logging
-import os
 import pickle
 import sys
 
-from engine.io.disk_cache import (cache_folder, entry_key, private, prune, read_entry, remove,
-                                  source_digest, write_entry)
+from engine.io.disk_cache import (cache_folder, entry_key, prune, read_usable, source_digest,
+                                  write_entry)
 
 log = logging.getLogger("engine.io")
 
@@ -67,17 +66,11 @@ def lookup(name: str, data: bytes, strict: bool):
     place = folder()
     if place is None or len(data) < MIN_BYTES:
         return None
-    key = _key(name, data, strict)
-    path = os.path.join(place, key + _SUFFIX)
-    try:
-        if not private(place):
-            return None
-        desc = _read(path)
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError,
-            TypeError, ValueError, IndexError, RecursionError, MemoryError) as exc:
-        log.debug("scene cache: %s not used (%s)", path, exc)
-        if not isinstance(exc, FileNotFoundError):
-            remove(path)
+    desc = read_usable(place, _key(name, data, strict) + _SUFFIX, _MAGIC, _digest, pickle.loads,
+                       "scene cache", (OSError, pickle.UnpicklingError, EOFError, AttributeError,
+                                       ImportError, TypeError, ValueError, IndexError,
+                                       RecursionError, MemoryError))
+    if desc is None:
         return None
     for text in desc.warnings:
         log.warning("%s", text)
@@ -125,11 +118,6 @@ def _key(name: str, data: bytes, strict: bool) -> str:
 
 def _digest(payload) -> bytes:
     return hashlib.blake2b(payload, digest_size=_DIGEST).digest()
-
-
-def _read(path: str):
-    desc = pickle.loads(read_entry(path, _MAGIC, _digest))
-    return desc
 
 
 def _write(place: str, key: str, desc) -> None:

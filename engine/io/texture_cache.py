@@ -31,15 +31,14 @@ from __future__ import annotations
 
 import atexit
 import hashlib
-import json
 import logging
 import os
-import zlib
 
 import numpy as np
 
-from engine.io.disk_cache import (cache_folder, entry_key, pack_arrays, peek_entry, private, prune,
-                                  read_entry, remove, source_digest, unpack_arrays, write_entry)
+from engine.io.disk_cache import (ENTRY_ERRORS, cache_folder, crc32, entry_key, pack_arrays,
+                                  peek_arrays, private, read_usable, source_digest,
+                                  unpack_arrays, write_pending)
 
 log = logging.getLogger("engine.io")
 
@@ -99,15 +98,11 @@ def kept_pixels(path) -> int | None:
     try:
         if not private(place):
             return None
-        head = peek_entry(entry, _MAGIC, 4, 4 + _HEADER_BYTES)
-        size = int.from_bytes(head[:4], "little")
-        if not 0 < size <= min(_HEADER_BYTES, len(head) - 4):
-            raise ValueError("no header")
-        _, dtype, shape = json.loads(head[4:4 + size])["arrays"][0]  # pack_arrays' header
-        height, width, channels = (int(v) for v in shape)
+        _, dtype, shape = peek_arrays(entry, _MAGIC, 4, _HEADER_BYTES)[0]  # level 0
+        height, width, channels = shape  # ValueError unless three
         if dtype != "|u1" or min(height, width) <= 0 or channels != 4:
             raise ValueError("not an RGBA image")
-    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+    except ENTRY_ERRORS as exc:
         log.debug("texture cache: %s not used (%s)", entry, exc)
         return None
     return height * width
@@ -119,15 +114,8 @@ def lookup(key: str) -> np.ndarray | None:
     place = folder()
     if place is None:
         return None
-    path = os.path.join(place, key + _SUFFIX)
-    try:
-        if not private(place):
-            return None
-        levels = _levels(read_entry(path, _MAGIC, _crc))
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        log.debug("texture cache: %s not used (%s)", path, exc)
-        if not isinstance(exc, FileNotFoundError):
-            remove(path)
+    levels = read_usable(place, key + _SUFFIX, _MAGIC, crc32, _levels, "texture cache")
+    if levels is None:
         return None
     from engine.core.mipmaps import known_levels
 
@@ -152,31 +140,15 @@ def flush() -> None:
     written at exit drops the rest, without a traceback)."""
     from engine.core.mipmaps import mip_levels
 
-    written = set()
-    while _pending:
-        place, key, image = _pending.pop()
-        try:
-            levels = [image, *mip_levels(image)[1:]]
-            payload = pack_arrays([(str(k), level) for k, level in enumerate(levels)])
-            write_entry(place, key + _SUFFIX, _MAGIC, payload, _crc)
-            written.add(place)
-        except (OSError, ValueError, MemoryError) as exc:
-            log.debug("texture cache: not written in %s (%s)", place, exc)
-        except KeyboardInterrupt:
-            _pending.clear()
-            return
-    for place in written:
-        try:
-            prune(place, _SUFFIX, MAX_ENTRIES, MAX_BYTES)
-        except OSError as exc:
-            log.debug("texture cache: %s not pruned (%s)", place, exc)
+    def payload(item):
+        levels = [item[2], *mip_levels(item[2])[1:]]
+        return pack_arrays([(str(k), level) for k, level in enumerate(levels)])
+
+    write_pending(_pending, "texture cache", _SUFFIX, _MAGIC, crc32, payload, MAX_ENTRIES,
+                  MAX_BYTES)
 
 
 # ---------------------------------------------------------------------- entries
-
-def _crc(payload) -> bytes:
-    return zlib.crc32(payload).to_bytes(4, "little")
-
 
 def _levels(payload) -> list[np.ndarray]:
     """The arrays of an entry's payload, read-only views of it; ValueError unless they are 8-bit
