@@ -93,6 +93,7 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "shading": shading,
         "texture_filter": texture_filter,
         "readback": readback,
+        "motion_frames": int(getattr(target, "motion_frames", 0)),
         "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
                              for b in frame.batches)),
     }
@@ -114,6 +115,9 @@ def report(result: dict, as_json: bool) -> str:
         f"{r['texture_filter']} textures)",
         "pixels read back every frame (as engine render; --no-readback leaves that out)"
         if r["readback"] else "pixels not read back (--no-readback: the GPU waited for instead)",
+        *([f"paths in motion as in the window: chords already lit left out in "
+           f"{r['motion_frames']} of {r['frames']} frames (--no-lod draws every chord)"]
+          if r.get("motion_frames") else []),
         f"time to first frame: {r['first_frame_s']:.3f} s"
         + (f"; camera turning {r['orbit_deg']:g} deg per frame" if r["orbit_deg"] else ""),
     ])

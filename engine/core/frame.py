@@ -222,6 +222,10 @@ class FrameData:
     shading: str = "phong"            # RenderOptions.shading
     texture_filter: str = "trilinear"  # RenderOptions.texture_filter
     paths: tuple = ()       # of engine.core.paths.PathDraw, drawn with the overlays
+    #: RenderOptions.progressive and lod: while the view moves, a backend may leave out a path
+    #: chord whose pixels already show the path colour, judged from a sample of them
+    #: (gl/paths.py); a still view, a render, full detail: every chord
+    motion_paths: bool = False
 
     @property
     def clip_from_world(self) -> np.ndarray:

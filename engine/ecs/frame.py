@@ -337,4 +337,5 @@ def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: 
         overlays=tuple(o for o in overlays if len(o.colors)), paths=paths,
         filled=filled, lit=lit, cull_back=options.cull_back, bounds=bounds,
         shading=options.shading, texture_filter=options.texture_filter,
+        motion_paths=options.progressive and options.lod,
     )

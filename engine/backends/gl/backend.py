@@ -290,8 +290,9 @@ class GLBackend(Backend):
             self._draw_bounds(frame)
         # paths last: they leave the depth buffer as it is (gl/paths.py), which nothing drawn
         # after them could then test against; read_depth adds their depth
+        moving = cached == "direct" and self._overlays.moving
         self._depth_of = paths if self._overlays.draw_paths(paths, frame, self.fbo, self._color,
-                                                            self._depth) else []
+                                                            self._depth, moving) else []
         return cached
 
     def _draw_bounds(self, frame) -> None:
@@ -317,6 +318,11 @@ class GLBackend(Backend):
         vao.render(moderngl.LINES, instances=len(spheres))
         vao.release()
         ibuf.release()
+
+    @property
+    def motion_frames(self) -> int:
+        """Frames whose paths left out the chords already lit (a view in motion, gl/paths.py)."""
+        return self._overlays.paths.skip_runs if self._overlays is not None else 0
 
     def finish(self) -> None:
         with self.ctx:

@@ -13,7 +13,9 @@ the segments again, for the price of a screen of texel fetches.  The target is d
 has stayed for a second frame; a view that is new (a camera in motion, a single render), or keyed
 sets that are light (CACHE_SEGMENTS), are drawn straight into the frame instead: a target
 redrawn every frame, or a screen of fragments for a few segments, would cost more than it
-saves.
+saves.  A camera in motion (:attr:`LineSets.moving`: not the first view, not the frame
+before's camera) lets PathRaster leave out chords already lit, where the frame allows it
+(gl/paths.py).
 
 Lines without a key are uploaded and drawn each frame, after the triangles; path draws go
 through PathRaster (gl/paths.py), last in a frame.
@@ -77,6 +79,7 @@ class LineSets:
         self._target = None         # (framebuffer, colour, depth, path depth), on first use
         self._state = None          # what the target's pixels were drawn for
         self._previous = None       # the state of the frame before (drawn either way)
+        self.moving = False         # the last draw_keyed's view was in motion
         from engine.backends.gl.paths import PathRaster
 
         self.paths = PathRaster(ctx, depth)
@@ -105,16 +108,18 @@ class LineSets:
         import moderngl
 
         if not keyed and not keyed_paths:
-            self._previous = None
+            self._previous, self.moving = None, False
             return ""
-        clear = tuple(frame.clear_color)
+        camera = (frame.view.tobytes(), frame.projection.tobytes(),
+                  frame.camera_position.tobytes())
         state = (tuple(lines.key for lines in keyed),
                  tuple((d.key, d.which.tobytes(), d.level.tobytes()) for d in keyed_paths),
-                 frame.view.tobytes(), frame.projection.tobytes(),
-                 frame.camera_position.tobytes(), clear)
+                 camera, tuple(frame.clear_color))
         if state == self._state:
             return "cached"
         still = state == self._previous  # this view was the frame before's too
+        #: the camera is in motion: not the first view, and not the frame before's camera
+        self.moving = self._previous is not None and camera != self._previous[2]
         self._previous = state
         keys = set(state[0])
         for key in [k for k in self._uploaded if k not in keys]:  # sets no longer drawn
@@ -133,7 +138,7 @@ class LineSets:
         fbo, colour, depth, path_depth = self._target
         fbo.use()
         self.ctx.viewport = (0, 0, self.width, self.height)
-        fbo.clear(*clear, 1.0, depth=self.depth.clear)
+        fbo.clear(*frame.clear_color, 1.0, depth=self.depth.clear)
         self.paths.clear_depth(path_depth)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
@@ -156,11 +161,12 @@ class LineSets:
             _, vao, anchor = self._uploaded[lines.key]
             self._render(vao, frame, anchor)
 
-    def draw_paths(self, draws, frame, fbo, color, depth) -> bool:
+    def draw_paths(self, draws, frame, fbo, color, depth, moving: bool = False) -> bool:
         """Path draws into ``fbo`` (its ``color`` and ``depth`` textures), depth-tested
-        against what it holds: by the compute passes (True), or without compute shaders as
-        world segments drawn as lines (False: the segments' depth went into ``depth``)."""
-        if self.paths.render(draws, frame, self.depth.matrix, color, depth):
+        against what it holds: by the compute passes (True; ``moving``: PathRaster.render's),
+        or without compute shaders as world segments drawn as lines (False: the segments'
+        depth went into ``depth``)."""
+        if self.paths.render(draws, frame, self.depth.matrix, color, depth, moving):
             return True
         for draw in draws:
             start, end = draw.world_segments()

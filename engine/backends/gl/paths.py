@@ -35,6 +35,21 @@ be sorted by their hash, which costs the cache locality of space order (+20 %). 
 next frame on a second thread while the pass runs (the dispatch through ctypes, which lets go
 of the GIL) gains 6-8 %: the pass already keeps both cores busy.
 
+In motion (``render(moving=True)`` on a frame with FrameData.motion_paths: the window's and
+engine bench's frames, LOD on, the view not the frame before's) a chord is first looked at: when
+every second of its pixels, and its last, already holds the path colour, it is left out.  The
+solar system's belts put each lit pixel on about 40 chords (4.1 M steps for 103 000 pixels), so
+most of a belt's chords find their pixels drawn by the chunks before them, and the check costs
+half a load per pixel where drawing costs a fetch and a store.  Measured (llvmpipe, 2 threads,
+1024x768, interleaved runs): ``engine bench --orbit 0.5`` 23.7 -> 31.1 FPS, the dragged window
+24.1-25.2 -> 28.1-39.5 FPS; the picture differs from every chord drawn by 15-30 pixels (MAE
+0.004-0.008; 0.023-0.029 against full detail, as without it).  Reading every pixel instead of
+every second one makes the check exact but gains only 15 %; every third pixel gains 5-10 % more
+than every second, for three times the pixels missed.  The pixels read may be being written by
+the other thread's chunks at that moment, so a moving frame can differ from run to run by a
+pixel: still views (the cached target), renders (``progressive`` off) and full detail draw
+every chord, and a view that stops is drawn in full on its next frame.
+
 Every path of a set has one colour, so which fragment wins a pixel does not matter and the
 colour needs no ordering or atomics; the frame's depth buffer does not get the paths' depth
 (nothing later in a frame tests against it: the backend draws paths last).  :meth:`depth` gives
@@ -56,6 +71,8 @@ PATH_COMPUTE = """
 #version 430
 #define REVERSED %(reversed)d
 #define DEPTH_OUT %(depth_out)d
+#define SKIP_LIT %(skip_lit)d   // in motion: leave out chords already lit (PathRaster.render)
+#define SKIP_SAMPLE 2           // ... judged from every SKIP_SAMPLE-th pixel and the last
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Points { float points[]; };  // xyz, loop-relative
 layout(std430, binding = 1) readonly buffer Clip { mat4 clip[]; };       // per loop
@@ -65,7 +82,11 @@ uniform uint chunk_count, chunk_offset;  // this dispatch's records: [offset, co
 #if DEPTH_OUT
 layout(r32ui, binding = 0) uniform uimage2D path_depth;
 #else
+  #if SKIP_LIT
+layout(r32ui, binding = 0) uniform uimage2D color_image;  // RGBA8 texels, whole; read as well
+  #else
 layout(r32ui, binding = 0) uniform writeonly uimage2D color_image;  // RGBA8 texels, whole
+  #endif
 uniform sampler2D scene_depth;
 uniform uint color;  // the path colour's four bytes
 #endif
@@ -79,6 +100,23 @@ vec3 to_screen(vec4 q) {  // x right, y down (the soft backend's rows), window d
 #endif
     return vec3((q.x * inv_w + 1.0) * 0.5 * float(size.x),
                 (1.0 - q.y * inv_w) * 0.5 * float(size.y), z);
+}
+
+struct Steps {  // a clipped chord's pixels: one per column (x-major) or row
+    bool x_major;
+    int start, count, bound;
+    float t_first, inv, an, dn, az, dz;
+};
+
+// the pixel of step i, and whether it is drawn at all (inside the view, depth in range)
+bool pixel(Steps s, int i, out ivec2 p, out float z) {
+    float t = clamp(s.t_first + float(i) * s.inv, 0.0, 1.0);
+    float minor = s.an + t * s.dn;
+    int m = s.x_major ? int(floor(minor)) : int(ceil(minor)) - 1;
+    z = s.az + s.dz * t;
+    p = s.x_major ? ivec2(s.start + i, m) : ivec2(m, s.start + i);
+    p.y = size.y - 1 - p.y;  // GL's rows go up
+    return m >= 0 && m < s.bound && z >= 0.0 && z <= 1.0;
 }
 
 void chord(vec4 p0, vec4 p1) {
@@ -101,22 +139,32 @@ void chord(vec4 p0, vec4 p1) {
     }
     if (!(t0 <= t1)) return;
     vec3 a = to_screen(p0 + t0 * d), b = to_screen(p0 + t1 * d);
-    bool x_major = abs(b.x - a.x) >= abs(b.y - a.y);
-    float am = x_major ? a.x : a.y, bm = x_major ? b.x : b.y, an = x_major ? a.y : a.x;
-    float span = bm - am, dn = (x_major ? b.y : b.x) - an;
+    Steps s;
+    s.x_major = abs(b.x - a.x) >= abs(b.y - a.y);
+    float am = s.x_major ? a.x : a.y, bm = s.x_major ? b.x : b.y;
+    s.an = s.x_major ? a.y : a.x;
+    float span = bm - am;
+    s.dn = (s.x_major ? b.y : b.x) - s.an;
     float first = max(ceil(min(am, bm) - 0.5), 0.0);  // centres k + 0.5 in [start, end)
-    float last = min(ceil(max(am, bm) - 0.5) - 1.0, float(x_major ? size.x : size.y) - 1.0);
-    float inv = span != 0.0 ? 1.0 / span : 1.0;
-    float t_first = (first + 0.5 - am) * inv, dz = b.z - a.z;
-    int count = int(last - first) + 1, start = int(first), bound = x_major ? size.y : size.x;
-    for (int i = 0; i < count; ++i) {
-        float t = clamp(t_first + float(i) * inv, 0.0, 1.0);
-        float minor = an + t * dn;
-        int m = x_major ? int(floor(minor)) : int(ceil(minor)) - 1;
-        float z = a.z + dz * t;
-        if (m < 0 || m >= bound || z < 0.0 || z > 1.0) continue;
-        ivec2 p = x_major ? ivec2(start + i, m) : ivec2(m, start + i);
-        p.y = size.y - 1 - p.y;  // GL's rows go up
+    float last = min(ceil(max(am, bm) - 0.5) - 1.0, float(s.x_major ? size.x : size.y) - 1.0);
+    s.inv = span != 0.0 ? 1.0 / span : 1.0;
+    s.t_first = (first + 0.5 - am) * s.inv;
+    s.az = a.z;
+    s.dz = b.z - a.z;
+    s.count = int(last - first) + 1;
+    s.start = int(first);
+    s.bound = s.x_major ? size.y : size.x;
+    ivec2 p;
+    float z;
+#if SKIP_LIT
+    bool lit = true;
+    for (int i = 0; i < s.count + SKIP_SAMPLE - 1; i += SKIP_SAMPLE)
+        if (pixel(s, min(i, s.count - 1), p, z) && imageLoad(color_image, p).r != color)
+            lit = false;
+    if (lit) return;
+#endif
+    for (int i = 0; i < s.count; ++i) {
+        if (!pixel(s, i, p, z)) continue;
 #if DEPTH_OUT
   #if REVERSED
         imageAtomicMax(path_depth, p, floatBitsToUint(z));
@@ -196,6 +244,7 @@ class PathRaster:
         self._levels: dict = {}  # level -> its points' storage buffer
         self._matrices = None    # per-loop clip matrices, rewritten each draw
         self._regions = cpu_driver_threads(ctx)  # work groups that run at once (interleave)
+        self.skip_runs = 0       # draws that left out lit chords (a view in motion)
 
     @property
     def reversed(self) -> bool:
@@ -207,11 +256,13 @@ class PathRaster:
         empty = 0 if self.reversed else int(np.float32(1.0).view(np.uint32))
         image.write(np.full(image.size[0] * image.size[1], empty, np.uint32).tobytes())
 
-    def _program(self, depth_out: bool):
-        if depth_out not in self._programs:
-            self._programs[depth_out] = self.ctx.compute_shader(
-                PATH_COMPUTE % {"reversed": int(self.reversed), "depth_out": int(depth_out)})
-        return self._programs[depth_out]
+    def _program(self, depth_out: bool, skip_lit: bool = False):
+        key = (depth_out, skip_lit)
+        if key not in self._programs:
+            self._programs[key] = self.ctx.compute_shader(
+                PATH_COMPUTE % {"reversed": int(self.reversed), "depth_out": int(depth_out),
+                                "skip_lit": int(skip_lit)})
+        return self._programs[key]
 
     def _use(self, paths) -> None:
         """Forget another set's buffers; make this one's matrix buffer."""
@@ -258,14 +309,18 @@ class PathRaster:
                 buffer.release()
         self.ctx.memory_barrier()
 
-    def render(self, draws, frame, remap, color, depth) -> bool:
+    def render(self, draws, frame, remap, color, depth, moving: bool = False) -> bool:
         """Draw ``draws``' pixels into the texture ``color`` where they pass the depth test
         against the depth texture ``depth``; False when this GL has no compute shaders (the
-        caller draws world segments instead)."""
+        caller draws world segments instead).  ``moving`` (a view in motion, when the frame
+        allows it: FrameData.motion_paths): a chord whose sampled pixels all show the path
+        colour already is left out (the module docstring)."""
         if not self.available:
             return False
         if any(len(d) for d in draws):
-            program = self._program(False)
+            skip = moving and frame.motion_paths
+            self.skip_runs += skip
+            program = self._program(False, skip)
             depth.compare_func = ""  # read as values
             depth.use(0)
             program["scene_depth"].value = 0
