@@ -7,6 +7,7 @@ chord."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -130,3 +131,29 @@ def test_engine_bench_says_when_moving_frames_left_chords_out(belt, gl, capsys):
     assert main(["bench", str(belt), "--backend", gl, "--size", f"{W}x{H}", "--frames",
                  "3"]) == 0  # a still camera: the cached picture, every chord
     assert "left out" not in capsys.readouterr().out
+
+
+SOLAR = (Path(__file__).resolve().parents[2] / "shared" / "seed-project" / "solar-system"
+         / "scene.xml")
+
+
+@pytest.mark.skipif(not SOLAR.exists(), reason="needs ../shared (the seed project's solar system)")
+def test_solar_system_in_motion_is_within_the_issues_bound_of_full_detail(gl):
+    """Issue 16 part 1's picture criterion for the frames the window draws while the camera
+    turns: MAE <= 0.5 against full detail at the same camera."""
+    from engine.bench import _orbit
+
+    scene = load_scene(SOLAR)
+    t = scene.desc.start_time
+    size = (512, 384)
+    target = backend_for(scene, "gl", *size)
+    scene.aspect = size[0] / size[1]
+    options = RenderOptions(axes=scene.desc.axes, progressive=True)
+    for turn in (0.0, 20.0, 0.5, 0.5):
+        _orbit(scene.camera, turn)
+        scene.update(t)
+        target.draw(build_frame(scene, *size, options))
+    moving = target.read_color()
+    assert target.motion_frames == 3
+    full = render(scene, t, size=size, backend=gl, options=RenderOptions(lod=False))
+    assert mae(moving, full) <= 0.5
