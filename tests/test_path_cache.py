@@ -185,3 +185,66 @@ def test_only_the_latest_scenes_paths_wait_for_exit(cache, tmp_path):
     other.mkdir()
     _drawn(_belt(other, tilt=0.3))
     assert len(path_cache._pending) == 1 and len(_entries(cache)) == 1
+
+
+def _rendered(scene_path):
+    """(PathLevels, the first frame on the soft backend as engine render draws it: every level
+    its chunks want sampled first)."""
+    scene = load_scene(scene_path)
+    scene.aspect = 160 / 120
+    scene.update(0.0)
+    frame = build_frame(scene, 160, 120, RenderOptions(axes=False))
+    target = backend_for(scene, "soft", 160, 120)
+    target.draw(frame)
+    return frame.paths[0].paths, target.read_color()
+
+
+def _level_entries(place):
+    return sorted(p for p in _entries(place) if "-" in p.stem)
+
+
+def test_coarser_levels_are_kept_each_in_an_entry_and_read_instead_of_sampled(cache, tmp_path,
+                                                                              monkeypatch):
+    scene = _belt(tmp_path)
+    built, image = _rendered(scene)
+    coarser = sorted(k for k in built._points if k)
+    assert coarser  # this view wants coarser levels than the finest
+    path_cache.flush()
+    assert [p.stem.rsplit("-", 1)[1] for p in _level_entries(cache)] == [str(k) for k in coarser]
+    sampled, horner = [], core_paths._horner
+    monkeypatch.setattr(core_paths, "_horner", lambda c, o, t: sampled.append(len(o)) or
+                        horner(c, o, t))
+    again, image_again = _rendered(scene)
+    assert not sampled  # every level read back
+    for k in coarser:
+        assert (again.points(k) == built.points(k)).all()
+    assert (image_again == image).all() and (image > 200).all(axis=2).sum() > 300
+    stamps = {p: p.stat().st_mtime_ns for p in _entries(cache)}
+    path_cache.flush()
+    assert {p: p.stat().st_mtime_ns for p in _entries(cache)} == stamps  # nothing written again
+
+
+LEVEL_LIES = {
+    "few points": lambda a: a.__setitem__("points", a["points"][:-1]),
+    "nan": lambda a: a["points"].__setitem__((0, 0), np.nan),
+    "float32": lambda a: a.__setitem__("points", a["points"].astype(np.float32)),
+    "another array": lambda a: a.__setitem__("extra", np.zeros(3)),
+}
+
+
+@pytest.mark.parametrize("lie", ["truncate", "flip", *LEVEL_LIES])
+def test_a_damaged_or_lying_level_entry_is_removed_and_the_level_sampled(cache, tmp_path, lie):
+    scene = _belt(tmp_path)
+    built, image = _rendered(scene)
+    path_cache.flush()
+    entry = _level_entries(cache)[0]
+    if lie in ("truncate", "flip"):
+        damage(entry, lie)
+    else:
+        _forge(entry, LEVEL_LIES[lie])
+    level = int(entry.stem.rsplit("-", 1)[1])
+    again, image_again = _rendered(scene)
+    assert not entry.exists()  # removed, and written anew at exit
+    assert (again.points(level) == built.points(level)).all() and (image_again == image).all()
+    path_cache.flush()
+    assert entry.exists()

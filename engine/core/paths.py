@@ -56,7 +56,8 @@ FLOAT32_SLACK = 8.0 * 2.0**-24
 @dataclass(eq=False)
 class PathLevels:
     """Every chunk of every loop at every level (module docstring).  ``key`` names the set for a
-    backend that keeps it uploaded; ``points(level)`` samples a level once."""
+    backend that keeps it uploaded; ``points(level)`` samples a level once, or takes it from
+    ``stored(level)`` when that gives it (engine.io.path_cache: levels kept on disk)."""
 
     key: object
     curves: CurveSet | None
@@ -70,6 +71,7 @@ class PathLevels:
     radius: np.ndarray
     loop_centre: np.ndarray
     color: tuple = (1.0, 1.0, 1.0)
+    stored: object = None   # level -> its (V, 3) points, or None: sample it
     _points: dict = field(default_factory=dict)
     _wanted: set = field(default_factory=set)
 
@@ -119,28 +121,33 @@ class PathLevels:
         centre taken out of the segments' constant terms first: no samples are made and then
         gathered."""
         if level not in self._points:
-            curves = self.curves
-            seg_loop, seg, coeff = curves._bends()[:3]
-            pieces = self.pieces[level]
-            n = len(pieces)
-            # the chunk's last segment adds the vertex after it: phase 0 of the next segment
-            # of its loop (the loop's first after its last)
-            closes = np.r_[self.seg_chunk[1:] != self.seg_chunk[:-1], True]
-            index = np.arange(n)
-            after = np.where(seg + 1 < curves.counts[seg_loop], index + 1,
-                             curves.offsets[seg_loop])
-            per = pieces + closes
-            owner = np.repeat(index, per)
-            k = np.arange(len(owner)) - np.repeat(np.cumsum(per) - per, per)
-            own_pieces = pieces[owner]
-            extra = k == own_pieces
-            owner[extra] = after[owner[extra]]
-            k[extra] = 0
-            lt = k / own_pieces
-            columns = [np.ascontiguousarray(coeff[:, j]) for j in range(3)]
-            columns.append(coeff[:, 3] - self.loop_centre[seg_loop])
-            self._points[level] = _horner(columns, owner, lt)
+            kept = self.stored(level) if self.stored is not None else None
+            self._points[level] = kept if kept is not None else self._sample(level)
         return self._points[level]
+
+    def _sample(self, level: int) -> np.ndarray:
+        """The points of ``level`` evaluated from the curves (:meth:`points`)."""
+        curves = self.curves
+        seg_loop, seg, coeff = curves._bends()[:3]
+        pieces = self.pieces[level]
+        n = len(pieces)
+        # the chunk's last segment adds the vertex after it: phase 0 of the next segment
+        # of its loop (the loop's first after its last)
+        closes = np.r_[self.seg_chunk[1:] != self.seg_chunk[:-1], True]
+        index = np.arange(n)
+        after = np.where(seg + 1 < curves.counts[seg_loop], index + 1,
+                         curves.offsets[seg_loop])
+        per = pieces + closes
+        owner = np.repeat(index, per)
+        k = np.arange(len(owner)) - np.repeat(np.cumsum(per) - per, per)
+        own_pieces = pieces[owner]
+        extra = k == own_pieces
+        owner[extra] = after[owner[extra]]
+        k[extra] = 0
+        lt = k / own_pieces
+        columns = [np.ascontiguousarray(coeff[:, j]) for j in range(3)]
+        columns.append(coeff[:, 3] - self.loop_centre[seg_loop])
+        return _horner(columns, owner, lt)
 
 
 #: vertices evaluated at a time by _horner: its scratch stays in the cache

@@ -16,8 +16,15 @@ are kept after the first run and read back by the next one with the same loops:
   points when they were sampled, checked with CRC-32; their shapes, ranges and values are
   checked again on reading (the folder is trusted as the other caches' are), and they are
   read-only views of the entry (nothing changes a PathLevels' arrays).  The curves
-  themselves are rebuilt from the loops (coarser levels are sampled from them later).
-- **When written**: at the process's exit (or ``flush()``), never on the way to the first frame.
+  themselves are rebuilt from the loops.
+- **Coarser levels**: each sampled one in an entry of its own (``<key>-<level>``), read when a
+  frame first draws that level (PathLevels.stored): a render of the solar system's opening
+  view wants level 1 for six chunks, and sampling the whole level took 40-45 ms of its first
+  frame, reading it 5; the window's first frame draws the finest level only, so it reads no
+  more than before.
+- **When written**: at the process's exit (or ``flush()``), never on the way to the first frame:
+  the chunks' entry (again when it lacked the finest level and this run sampled it) and the
+  levels this run sampled that are not kept yet.
 - Any failure to read or write the cache leaves the paths built as usual (logged at debug level).
 """
 
@@ -36,7 +43,7 @@ log = logging.getLogger("engine.io")
 
 #: fewer segments are built in a few milliseconds
 MIN_SEGMENTS = 4096
-MAX_ENTRIES = 32
+MAX_ENTRIES = 128  # a scene's chunks and its levels are an entry each
 MAX_BYTES = 512 << 20
 _MAGIC = b"cgengine-paths 1\n"
 _SUFFIX = ".paths"
@@ -63,36 +70,74 @@ def levels(loops: list[np.ndarray], periods, key, color, finest: float):
     if name is None:
         return build_levels(loops, periods, key, color, finest)
     paths = _lookup(name, loops, periods, key, color)
-    if paths is not None and 0 in paths._points:
-        return paths
+    finest_read = paths is not None and 0 in paths._points
     if paths is None:
         paths = build_levels(loops, periods, key, color, finest)
-    # written at exit (an entry read without the finest level: again if this run samples it);
-    # only the latest scene's waits, an earlier one's is written now: a long run holds one
-    # scene's paths for the cache
+    paths.stored = _StoredLevels(folder(), name, paths.first, paths.count)
+    # written at exit (an entry read without the finest level: again if this run samples it;
+    # the levels it samples that are not kept yet); only the latest scene's waits, an earlier
+    # one's is written now: a long run holds one scene's paths for the cache
     if _pending:
         flush()
     else:
         atexit.register(flush)
-    _pending.append((folder(), name, paths))
+    _pending.append((folder(), name, paths, finest_read))
     return paths
 
 
 def flush() -> None:
     """Write the waiting entries (errors are logged at debug level; Ctrl-C while they are
     written at exit drops the rest, without a traceback)."""
+    def kept(place, name) -> bool:
+        return os.path.exists(os.path.join(place, name + _SUFFIX))
+
     def payload(item):
-        place, name, paths = item
-        if 0 not in paths._points and os.path.exists(os.path.join(place, name + _SUFFIX)):
-            return None  # read back without the finest level, and this run did not sample it
+        place, name, paths, level = item
+        if level is not None:  # a coarser level, once
+            return None if kept(place, name) else pack_arrays([("points", paths._points[level])])
+        if kept(place, name) and (finest_read[name] or 0 not in paths._points):
+            return None  # read back, and nothing it lacked was sampled
         arrays = [(field, getattr(paths, field)) for field in _TYPES if field != "points0"]
         arrays += [(f"pieces{k}", np.asarray(p, np.int64)) for k, p in enumerate(paths.pieces)]
         if 0 in paths._points:
             arrays.append(("points0", paths._points[0]))
         return pack_arrays(arrays)
 
-    write_pending(_pending, "path cache", _SUFFIX, _MAGIC, crc32, payload, MAX_ENTRIES,
+    items, finest_read = [], {}
+    for place, name, paths, finest_read[name] in _pending:
+        items.append((place, name, paths, None))
+        items += [(place, _level_name(name, k), paths, k) for k in sorted(paths._points) if k]
+    _pending.clear()
+    write_pending(items, "path cache", _SUFFIX, _MAGIC, crc32, payload, MAX_ENTRIES,
                   MAX_BYTES)
+
+
+def _level_name(name: str, level: int) -> str:
+    return f"{name}-{level}"
+
+
+class _StoredLevels:
+    """PathLevels.stored for one entry: a coarser level's points read back from its own entry
+    (None when it is not kept, or not usable: removed, and the level sampled instead)."""
+
+    def __init__(self, place: str | None, name: str, first: np.ndarray, count: np.ndarray):
+        self.place, self.name, self.first, self.count = place, name, first, count
+
+    def __call__(self, level: int):
+        if level == 0 or self.place is None:
+            return None  # the finest level comes with the chunks' entry
+        return read_usable(self.place, _level_name(self.name, level) + _SUFFIX, _MAGIC, crc32,
+                           lambda payload: self._points(payload, level), "path cache")
+
+    def _points(self, payload, level: int) -> np.ndarray:
+        arrays = dict(unpack_arrays(payload)[0])
+        points = arrays.get("points")
+        first, count = self.first[:, level], self.count[:, level]
+        if (set(arrays) != {"points"} or points.dtype != np.float64
+                or points.shape != (int(count.sum()), 3) or (first + count > len(points)).any()
+                or not np.isfinite(points).all()):
+            raise ValueError(f"its points are not level {level}'s strips")
+        return points
 
 
 # ---------------------------------------------------------------------- entries
