@@ -145,6 +145,34 @@ def test_a_released_context_is_not_left_current():
     assert context._current_egl_context() in (None, 0)
 
 
+def test_the_probes_context_is_the_first_backends_and_is_left_unbound(monkeypatch):
+    """A headless render probes gl, then makes its backend: one EGL context, not two; the
+    probe leaves nothing current (a GLX window opened next gets a clean thread)."""
+    import moderngl
+
+    from engine.backends.gl import backend as gl_backend
+    from engine.backends.gl import context
+
+    made = []
+    original = moderngl.create_standalone_context
+    monkeypatch.setattr(moderngl, "create_standalone_context",
+                        lambda *a, **k: made.append(1) or original(*a, **k))
+    monkeypatch.setattr(gl_backend, "_CONTEXT_ERROR", None)
+    monkeypatch.setattr(context, "_probed", None)
+    assert gl_backend.GLBackend.availability() == (True, "")
+    assert len(made) == 1 and context._current_egl_context() in (None, 0)
+    first = gl_backend.GLBackend(16, 8)
+    second = gl_backend.GLBackend(16, 8)
+    try:
+        assert len(made) == 2  # the first backend took the probe's context
+        for target in (first, second):
+            frame_color = target.read_color()
+            assert frame_color.shape == (8, 16, 3)
+    finally:
+        first.close()
+        second.close()
+
+
 def test_gl_draws_a_scene_with_empty_models_as_soft_does(tmp_path):
     """A valid OBJ with vertices and no faces, and an empty .3d, are models that validate
     accepts: gl skips them (GL refuses empty buffers) and draws the rest as soft does."""

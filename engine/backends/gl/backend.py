@@ -85,9 +85,10 @@ class GLBackend(Backend):
     def __init__(self, width: int, height: int, context=None):
         super().__init__(width, height)
         self._own_context = context is None
-        self.ctx = context or gl_context.create_context()
+        self.ctx = context or gl_context.take_probed() or gl_context.create_context()
         ctx = self.ctx
-        largest = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+        with ctx:  # a probed context is not current
+            largest = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
         if largest and max(width, height) > largest:
             if self._own_context:
                 gl_context.release_context(ctx)

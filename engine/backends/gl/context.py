@@ -65,10 +65,29 @@ def release_context(ctx) -> None:
         lib.eglMakeCurrent(lib.eglGetCurrentDisplay(), None, None, None)
 
 
+_probed = None  # the context probe() made, unbound, kept for the first backend to take
+
+
 def probe() -> str:
-    """'' when a standalone OpenGL 3.3 context can be made here, else why not."""
+    """'' when a standalone OpenGL 3.3 context can be made here, else why not.  The context it
+    makes is kept, unbound, for :func:`take_probed` (a headless render probes and then makes
+    its backend at once: one EGL context instead of two, 15-20 ms)."""
+    global _probed
     try:
-        release_context(create_context())
+        ctx = create_context()
     except RuntimeError as exc:
         return str(exc)
+    lib, handle = _egl(), ctx.extra.get("egl")
+    if _probed is None and handle and lib is not None and lib.eglGetCurrentContext() == handle:
+        lib.eglMakeCurrent(lib.eglGetCurrentDisplay(), None, None, None)
+        _probed = ctx
+    else:
+        release_context(ctx)
     return ""
+
+
+def take_probed():
+    """The context the last probe made, once (not current: enter it before use), or None."""
+    global _probed
+    ctx, _probed = _probed, None
+    return ctx
