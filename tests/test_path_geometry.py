@@ -124,6 +124,31 @@ def test_choose_levels_matches_the_whole_array_formulation(seed, distance, yaw, 
         assert g.shape == w.shape and (g == w).all()
 
 
+@pytest.mark.parametrize("gap", [0.0, 1e-4, 1e-3, 1e-2, 0.05, 0.2])
+def test_choose_levels_finds_the_near_chunks_the_whole_array_formulation_does(gap):
+    """Cameras at and just off a chunk's sphere, looking along the loop: the chunks too near
+    for float32 are those the plain formulation names (the near test runs only on chunks
+    close enough to be near)."""
+    loops = [loop * 50.0 for loop in _loops(7, n=4)]
+    paths = build_levels(loops, np.ones(len(loops)), key="t")
+    n = len(paths.loop_centre)
+    frames = strip_frames(paths, np.tile(np.eye(4), (n, 1, 1)), np.arange(n))
+    spheres = chunk_spheres(paths, np.arange(len(paths)), frames, paths.chunk_loop,
+                            stretch(frames))
+    found = 0
+    for j in range(0, len(paths), max(1, len(paths) // 9)):
+        centre, radius = spheres.centre[j], spheres.radius[j]
+        eye = centre + (radius + gap * radius) * np.array([0.6, 0.0, 0.8])
+        view, proj = look_at(eye, centre), perspective(60, 4 / 3, 1e-4, 1e7)
+        got = choose_levels(paths, spheres, view, proj, eye, 768, True)
+        want = _choose_reference(spheres, view, proj, eye, 768, True)
+        for g, w in zip(got, want):
+            assert g.shape == w.shape and (g == w).all()
+        found += int(got[2].sum())
+    if gap <= 1e-3:
+        assert found  # cameras this close have near chunks
+
+
 def test_mixed_levels_join_without_gaps():
     loops = _loops(5, 3)
     paths = build_levels(loops, np.ones(len(loops)), key="t")

@@ -338,10 +338,19 @@ def choose_levels(paths: PathLevels, spheres: ChunkSpheres, view: np.ndarray,
     np.maximum(depth, 0.0, out=depth)  # the distance from the camera to the sphere
     focal = 0.5 * height * abs(projection[1, 1])  # pixels per unit of size at unit depth
     # float32 puts a vertex within FLOAT32_SLACK x (its loop's size + the loop's offset from the
-    # camera) of its place: the float32 strips are relative to the loop's centre
-    rel = spheres.origin[sel] - eye
-    span = spheres.extent[sel] + np.sqrt(np.einsum("ij,ij->i", rel, rel))
-    near = depth < FLOAT32_SLACK * span * focal / NEAR_PIXELS
+    # camera) of its place: the float32 strips are relative to the loop's centre.  That span
+    # is at most 2 extent + depth (the loop's centre lies within extent of the sphere's), so
+    # only a chunk with depth < 2 k extent / (1 - k) can be near: the test runs on those
+    # (a few, or none, of the solar system's 16 000 in view)
+    k = FLOAT32_SLACK * focal / NEAR_PIXELS
+    extent = spheres.extent[sel]
+    near = np.zeros(len(sel), bool)
+    maybe = (np.flatnonzero(depth * (1.0 - k) <= 2.0 * k * extent * (1.0 + 1e-9) + 1e-300)
+             if k < 1.0 else np.arange(len(sel)))
+    if len(maybe):
+        rel = spheres.origin[sel[maybe]] - eye
+        span = extent[maybe] + np.sqrt(np.einsum("ij,ij->i", rel, rel))
+        near[maybe] = depth[maybe] < FLOAT32_SLACK * span * focal / NEAR_PIXELS
     which = spheres.chunks[sel]
     level = np.zeros(len(sel), np.int64)
     if not lod or spheres.error.shape[1] < 2:
