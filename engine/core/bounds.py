@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from engine.core.indices import distinct
 from engine.core.transforms import max_axis_scale, transform_points
 
 #: Iterations of the Badoiu-Clarkson refinement (error of the radius ~ r / sqrt(iterations)
@@ -46,7 +47,7 @@ def bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
         far = np.argpartition(d2, len(p) - REFINE_SAMPLE // 4)[len(p) - REFINE_SAMPLE // 4:]
         extremes = np.concatenate([p.argmin(axis=0), p.argmax(axis=0)])
         stride = np.arange(0, len(p), len(p) // (REFINE_SAMPLE // 2) + 1)
-        steer = p[np.unique(np.concatenate([far, extremes, stride]))]
+        steer = p[distinct(np.concatenate([far, extremes, stride]))]
     for i in range(1, REFINE_ITERATIONS + 1):
         far = steer[np.argmax(((steer - c) ** 2).sum(axis=1))]
         c += (far - c) / (i + 1)

@@ -31,6 +31,7 @@ import numpy as np
 
 from engine.core.curves import CurveSet
 from engine.core.frustum import frustum_planes
+from engine.core.indices import distinct
 
 #: Largest gap between the finest drawn path and the exact curve, relative to the path's size:
 #: about 0.2 pixels for a path filling a 1000-pixel view.
@@ -88,13 +89,13 @@ class PathLevels:
         samples the finest level only; :meth:`sample_one` adds the others later.  ``now``:
         sample every level asked for first, and return ``level`` itself."""
         if now:
-            for k in np.unique(level).tolist():
+            for k in distinct(level).tolist():
                 self.points(k)
             return level
         self.points(0)
         ready = np.array([k in self._points for k in range(self.levels)])
         fallback = np.maximum.accumulate(np.where(ready, np.arange(self.levels), 0))
-        wanted = np.unique(level[~ready[level]]).tolist() if len(level) else []
+        wanted = distinct(level[~ready[level]]).tolist()
         self._wanted.update(wanted)
         return fallback[level]
 
@@ -194,7 +195,7 @@ class PathDraw:
         ``which`` each belongs to; where a chord starts: all but each strip's last vertex).
         The strips come level by level."""
         points, rows = [], []
-        for level in np.unique(self.level).tolist():
+        for level in distinct(self.level).tolist():
             sel = np.flatnonzero(self.level == level)
             first = self.paths.first[self.which[sel], level]
             count = self.paths.count[self.which[sel], level]

@@ -35,6 +35,7 @@ from itertools import chain
 import numpy as np
 
 from engine.core.errors import FormatError, SourcePos
+from engine.core.indices import distinct
 from engine.core.mesh import MeshData
 from engine.core.normals import normalize, vertex_normals
 from engine.io import mesh_cache
@@ -181,7 +182,7 @@ def _float_rows(block: _Block | None, kw: str, name: str) -> np.ndarray:
         raise FormatError(f"'{kw}' needs {expected}, got {counts[i]} values",
                           SourcePos(name, block.lines[i]))
     out = np.zeros((len(tokens), keep))
-    for c in np.unique(counts):
+    for c in distinct(counts):
         rows = np.flatnonzero(counts == c)
         flat = list(chain.from_iterable(tokens[i] for i in rows)) if len(rows) < len(tokens) \
             else list(chain.from_iterable(tokens))

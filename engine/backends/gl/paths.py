@@ -66,6 +66,7 @@ import numpy as np
 
 from engine.backends.gl.submit import cpu_driver_threads
 from engine.core.frame import paths_clip_matrices
+from engine.core.indices import distinct
 
 PATH_COMPUTE = """
 #version 430
@@ -291,7 +292,7 @@ class PathRaster:
                 self._matrices.orphan(data.nbytes)
             self._matrices.write(data.tobytes())
             self._matrices.bind_to_storage_buffer(1)
-            for level in np.unique(draw.level).tolist():
+            for level in distinct(draw.level).tolist():
                 sel = interleave(np.flatnonzero(draw.level == level), self._regions)
                 chunks = draw.which[sel]
                 records = np.zeros((len(sel), 4), np.uint32)

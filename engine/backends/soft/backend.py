@@ -25,6 +25,7 @@ from engine.core.cores import machine_cores
 from engine.core.depth import CLEAR_DEPTH, depth_projection
 from engine.core.frame import (BOUNDS_COLOR, FrameData, LightData, bounds_clip, lines_clip_matrix,
                                paths_clip_matrices)
+from engine.core.indices import distinct
 from engine.core.paths import transform_rows
 
 log = logging.getLogger("engine.backends")
@@ -352,7 +353,7 @@ class SoftBackend(Backend):
         if not (tex_ids >= 0).any():
             return None
         tex = np.ones((len(px), 3))
-        for handle in np.unique(tex_ids[tex_ids >= 0]).tolist():
+        for handle in distinct(tex_ids[tex_ids >= 0]).tolist():
             sel = np.flatnonzero(tex_ids == handle)
             chain = self.textures[handle]
             if self._nearest:
