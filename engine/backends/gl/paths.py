@@ -7,7 +7,9 @@ matrices (float32, the camera taken out in float64 first) and one (first, count,
 per drawn chunk.  One compute dispatch per level drawn: an invocation per chunk transforms its
 strip, clips each chord and steps its pixels with the soft backend's line rule (kernels.lines:
 Liang-Barsky clip, one pixel per column or row whose centre the chord spans), tests them against
-the frame's depth texture and stores the path colour, one 32-bit word a pixel.
+the frame's depth texture and stores the path colour, one 32-bit word a pixel.  A level's
+vertices are an RGBA32F texture, a texel each (POINTS_WIDTH to a row): one fetch per vertex
+where a storage buffer of floats took three loads, 10-15 % of the pass in motion.
 
 Why not GL lines: a path is a long one-pixel line, and a rasterizer built for triangles (Mesa's
 llvmpipe: fragments in 4x4 blocks, a bin per 64x64 tile) spends on each line pixel what a block
@@ -65,6 +67,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.backends.gl.submit import cpu_driver_threads
+from engine.core.errors import BackendError
 from engine.core.frame import paths_clip_matrices
 from engine.core.indices import distinct
 
@@ -74,8 +77,9 @@ PATH_COMPUTE = """
 #define DEPTH_OUT %(depth_out)d
 #define SKIP_LIT %(skip_lit)d   // in motion: leave out chords already lit (PathRaster.render)
 #define SKIP_SAMPLE 2           // ... judged from every SKIP_SAMPLE-th pixel and the last
+#define POINTS_WIDTH %(points_width)du
 layout(local_size_x = 64) in;
-layout(std430, binding = 0) readonly buffer Points { float points[]; };  // xyz, loop-relative
+uniform sampler2D points;  // xyz, loop-relative: a texel per vertex, POINTS_WIDTH to a row
 layout(std430, binding = 1) readonly buffer Clip { mat4 clip[]; };       // per loop
 layout(std430, binding = 2) readonly buffer Chunks { uvec4 chunks[]; };  // first, count, loop
 uniform ivec2 size;
@@ -183,16 +187,20 @@ void chord(vec4 p0, vec4 p1) {
     }
 }
 
+vec4 vertex(uint i) {  // one fetch of a texel, where a storage buffer took three loads
+    return vec4(texelFetch(points, ivec2(int(i %% POINTS_WIDTH), int(i / POINTS_WIDTH)), 0).xyz,
+                1.0);
+}
+
 void main() {
     uint i = chunk_offset + gl_GlobalInvocationID.x;
     if (i >= chunk_count) return;
     uvec4 c = chunks[i];
     mat4 m = clip[c.z];
-    uint q = 3u * c.x;
-    vec4 before = m * vec4(points[q], points[q + 1u], points[q + 2u], 1.0);
+    uint q = c.x;
+    vec4 before = m * vertex(q);
     for (uint k = 1u; k < c.y; ++k) {
-        q += 3u;
-        vec4 after = m * vec4(points[q], points[q + 1u], points[q + 2u], 1.0);
+        vec4 after = m * vertex(++q);
         chord(before, after);
         before = after;
     }
@@ -215,6 +223,10 @@ def packed_rgba8(color) -> int:
 _GROUP = 64
 #: work groups per dispatch at most (GL guarantees 65535 along x)
 _DISPATCH_GROUPS = 65535
+#: a level's points are a texture this wide (the GL minimum of a largest texture's side is
+#: 16384, so a level may hold 67 M vertices); the texture unit the passes read it from
+POINTS_WIDTH = 4096
+POINTS_UNIT = 1
 
 
 def interleave(order: np.ndarray, regions: int, group: int = _GROUP) -> np.ndarray:
@@ -242,7 +254,7 @@ class PathRaster:
         self.available = ctx.version_code >= 430
         self._programs: dict = {}
         self._paths = None       # the PathLevels uploaded
-        self._levels: dict = {}  # level -> its points' storage buffer
+        self._levels: dict = {}  # level -> its points' texture (_level)
         self._matrices = None    # per-loop clip matrices, rewritten each draw
         self._regions = cpu_driver_threads(ctx)  # work groups that run at once (interleave)
         self.skip_runs = 0       # draws that left out lit chords (a view in motion)
@@ -262,7 +274,7 @@ class PathRaster:
         if key not in self._programs:
             self._programs[key] = self.ctx.compute_shader(
                 PATH_COMPUTE % {"reversed": int(self.reversed), "depth_out": int(depth_out),
-                                "skip_lit": int(skip_lit)})
+                                "skip_lit": int(skip_lit), "points_width": POINTS_WIDTH})
         return self._programs[key]
 
     def _use(self, paths) -> None:
@@ -274,14 +286,29 @@ class PathRaster:
         self._matrices = self.ctx.buffer(reserve=max(len(paths.loop_centre), 1) * 64)
 
     def _level(self, level: int):
+        """The texture of ``level``'s points: RGBA32F texels (the fourth unused), POINTS_WIDTH
+        to a row, the last row padded."""
         if level not in self._levels:
-            points = self._paths.points(level).astype(np.float32)
-            self._levels[level] = self.ctx.buffer(points.tobytes() or bytes(12))
+            import moderngl
+
+            points = self._paths.points(level)
+            rows = max(1, -(-len(points) // POINTS_WIDTH))
+            largest = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+            if largest and rows > largest:
+                raise BackendError(f"{len(points)} path vertices at one level are more than "
+                                   f"this OpenGL's largest texture holds; draw the paths with "
+                                   f"the soft backend")
+            texels = np.zeros((rows * POINTS_WIDTH, 4), np.float32)
+            texels[:len(points), :3] = points
+            texture = self.ctx.texture((POINTS_WIDTH, rows), 4, texels, dtype="f4")
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._levels[level] = texture
         return self._levels[level]
 
     def _passes(self, draws, frame, remap, program, size) -> None:
         """Run ``program`` over ``draws``: their buffers bound, one dispatch per level."""
         program["size"].value = size
+        program["points"].value = POINTS_UNIT
         for draw in draws:
             if not len(draw):
                 continue
@@ -300,7 +327,7 @@ class PathRaster:
                 records[:, 1] = draw.paths.count[chunks, level]
                 records[:, 2] = draw.frame_of[sel]
                 buffer = self.ctx.buffer(records.tobytes())
-                self._level(level).bind_to_storage_buffer(0)
+                self._level(level).use(POINTS_UNIT)
                 buffer.bind_to_storage_buffer(2)
                 program["chunk_count"].value = len(sel)
                 step = _DISPATCH_GROUPS * _GROUP
@@ -329,7 +356,7 @@ class PathRaster:
             # the RGBA8 texture bound as 32-bit words (GL's compatibility by size): a plain
             # store per pixel, where an rgba8 image converts four floats each (a quarter of
             # the pass on llvmpipe)
-            color.bind_to_image(0, read=False, write=True, format=GL_R32UI)
+            color.bind_to_image(0, read=skip, write=True, format=GL_R32UI)
             self._passes(draws, frame, remap, program, color.size)
         return True
 
