@@ -51,13 +51,14 @@ def cache(tmp_path, monkeypatch):
     path_cache._pending.clear()
 
 
-def _drawn(scene_path):
-    """(the scene's PathLevels, its first frame on the soft backend, as a window draws it: the
-    finest level sampled first)."""
+def _drawn(scene_path, progressive: bool = True):
+    """(the scene's PathLevels, its first frame on the soft backend): as a window draws it, the
+    finest level sampled first; ``progressive`` False as engine render draws it, every level
+    its chunks want sampled first."""
     scene = load_scene(scene_path)
     scene.aspect = 160 / 120
     scene.update(0.0)
-    frame = build_frame(scene, 160, 120, RenderOptions(axes=False, progressive=True))
+    frame = build_frame(scene, 160, 120, RenderOptions(axes=False, progressive=progressive))
     target = backend_for(scene, "soft", 160, 120)
     target.draw(frame)
     return frame.paths[0].paths, target.read_color()
@@ -187,18 +188,6 @@ def test_only_the_latest_scenes_paths_wait_for_exit(cache, tmp_path):
     assert len(path_cache._pending) == 1 and len(_entries(cache)) == 1
 
 
-def _rendered(scene_path):
-    """(PathLevels, the first frame on the soft backend as engine render draws it: every level
-    its chunks want sampled first)."""
-    scene = load_scene(scene_path)
-    scene.aspect = 160 / 120
-    scene.update(0.0)
-    frame = build_frame(scene, 160, 120, RenderOptions(axes=False))
-    target = backend_for(scene, "soft", 160, 120)
-    target.draw(frame)
-    return frame.paths[0].paths, target.read_color()
-
-
 def _level_entries(place):
     return sorted(p for p in _entries(place) if "-" in p.stem)
 
@@ -206,7 +195,7 @@ def _level_entries(place):
 def test_coarser_levels_are_kept_each_in_an_entry_and_read_instead_of_sampled(cache, tmp_path,
                                                                               monkeypatch):
     scene = _belt(tmp_path)
-    built, image = _rendered(scene)
+    built, image = _drawn(scene, progressive=False)
     coarser = sorted(k for k in built._points if k)
     assert coarser  # this view wants coarser levels than the finest
     path_cache.flush()
@@ -214,7 +203,7 @@ def test_coarser_levels_are_kept_each_in_an_entry_and_read_instead_of_sampled(ca
     sampled, horner = [], core_paths._horner
     monkeypatch.setattr(core_paths, "_horner", lambda c, o, t: sampled.append(len(o)) or
                         horner(c, o, t))
-    again, image_again = _rendered(scene)
+    again, image_again = _drawn(scene, progressive=False)
     assert not sampled  # every level read back
     for k in coarser:
         assert (again.points(k) == built.points(k)).all()
@@ -235,7 +224,7 @@ LEVEL_LIES = {
 @pytest.mark.parametrize("lie", ["truncate", "flip", *LEVEL_LIES])
 def test_a_damaged_or_lying_level_entry_is_removed_and_the_level_sampled(cache, tmp_path, lie):
     scene = _belt(tmp_path)
-    built, image = _rendered(scene)
+    built, image = _drawn(scene, progressive=False)
     path_cache.flush()
     entry = _level_entries(cache)[0]
     if lie in ("truncate", "flip"):
@@ -243,7 +232,7 @@ def test_a_damaged_or_lying_level_entry_is_removed_and_the_level_sampled(cache, 
     else:
         _forge(entry, LEVEL_LIES[lie])
     level = int(entry.stem.rsplit("-", 1)[1])
-    again, image_again = _rendered(scene)
+    again, image_again = _drawn(scene, progressive=False)
     assert not entry.exists()  # removed, and written anew at exit
     assert (again.points(level) == built.points(level)).all() and (image_again == image).all()
     path_cache.flush()
