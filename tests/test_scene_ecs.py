@@ -319,7 +319,7 @@ def test_lod_levels_bound_their_error_and_save_triangles():
     mesh = default_registry().get("sphere")(radius=2.0, slices=48, stacks=24)
     chain = lod_chain(mesh)
     assert len(chain) >= 2
-    counts = [mesh.triangle_count] + [level.triangle_count for level, _ in chain]
+    counts = [mesh.triangle_count] + [level.mesh.triangle_count for level in chain]
     assert all(a > b for a, b in zip(counts, counts[1:]))
     for cells in (16, 8):
         level, error = cluster_simplify(mesh, cells)

@@ -58,9 +58,9 @@ class MeshStore:
             mesh, name = self.meshes[handle], self.names[handle]
             center, radius, sided = self._centers[handle], self._radii[handle], \
                 self.two_sided[handle]
-            self.lods[handle] = [(self._append(level, f"{name} (lod {error:.3g})", center, radius,
-                                               sided), error)
-                                 for level, error in lod_chain(mesh)]
+            self.lods[handle] = [(self._append(level.mesh, f"{name} (lod {level.error:.3g})",
+                                               center, radius, sided), level.error)
+                                 for level in lod_chain(mesh)]
 
     def _append(self, mesh, name, center, radius, two_sided: bool = False) -> int:
         self.two_sided.append(two_sided)
