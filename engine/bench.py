@@ -96,6 +96,9 @@ def bench(scene_path, backend: str, frames: int, size=None, assets=None, load_st
         "motion_frames": int(getattr(target, "motion_frames", 0)),
         "triangles": int(sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models)
                              for b in frame.batches)),
+        # levels of detail whose distance to their mesh moving frames measured (choose_lods)
+        "lod_levels_measured": len(scene.meshes.measured),
+        "lod_levels": sum(len(chain) for chain in scene.meshes.lods.values()),
     }
 
 
@@ -118,6 +121,9 @@ def report(result: dict, as_json: bool) -> str:
         *([f"paths in motion as in the window: chords already lit left out in "
            f"{r['motion_frames']} of {r['frames']} frames (--no-lod draws every chord)"]
           if r.get("motion_frames") else []),
+        *([f"levels of detail in motion as in the window: {r['lod_levels_measured']} of "
+           f"{r['lod_levels']} levels chosen by their measured error (at rest: their bound)"]
+          if r.get("lod_levels_measured") else []),
         f"time to first frame: {r['first_frame_s']:.3f} s"
         + (f"; camera turning {r['orbit_deg']:g} deg per frame" if r["orbit_deg"] else ""),
     ])

@@ -7,12 +7,13 @@ from pathlib import Path
 
 import pytest
 
-# the parsed-scene, texture, mesh and path caches stay out of the user's home; tests of them give
+# the parsed-scene, texture, mesh, path and level-of-detail caches stay out of the user's home; tests of them give
 # them a folder of their own
 os.environ["CGENGINE_SCENE_CACHE"] = "off"
 os.environ["CGENGINE_TEXTURE_CACHE"] = "off"
 os.environ["CGENGINE_MESH_CACHE"] = "off"
 os.environ["CGENGINE_PATH_CACHE"] = "off"
+os.environ["CGENGINE_LOD_CACHE"] = "off"
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 

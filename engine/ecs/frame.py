@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from engine.core.frame import LOD_PIXELS, Batch, FrameData, LightData, Lines, RenderOptions
+from engine.core.indices import distinct
 from engine.core.normals import directions
 from engine.core.paths import (PATH_ERROR, PathDraw, choose_levels, chunk_spheres, stretch,
                                strip_frames)
@@ -162,13 +163,26 @@ def light_data(scene) -> LightData:
     )
 
 
-def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.ndarray:
+#: point-triangle pairs of level measuring (engine.core.surface_error) a moving frame spends:
+#: about 2-4 ms here; a 960-triangle sphere's four levels take some 40 frames
+MEASURE_PAIRS = 8192
+
+
+def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int,
+                measured: bool = False) -> np.ndarray:
     """Per model, the coarsest level of its mesh whose error, projected at the model's distance,
     covers at most LOD_PIXELS pixels (error x scale / (distance tan(fov/2)) x height / 2).
-    The levels are built here the first time (MeshStore.build_lods; then nothing to do)."""
+    The levels are built here the first time (MeshStore.build_lods; then nothing to do).
+
+    The error is each level's bound, or with ``measured`` (a frame of a moving camera) its
+    measured distance where that is known: the meshes in view have their levels queued and
+    MEASURE_PAIRS of the queue measured first (MeshStore.measure)."""
     scene.meshes.build_lods()
     if not scene.meshes.lods:
         return mesh
+    if measured:
+        scene.meshes.want_measured(distinct(mesh))
+        scene.meshes.measure(MEASURE_PAIRS)
     arrays = scene.arrays
     cam = scene.camera
     spheres = arrays.spheres[len(arrays.entity) + models]
@@ -177,7 +191,7 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
     distance = np.maximum(np.sqrt(np.einsum("ij,ij->i", offset, offset)) - spheres[:, 3],
                           cam.near)
     pixels_per_unit = height / (2 * math.tan(math.radians(cam.fov_deg) / 2) * distance)
-    handles, errors = _lod_table(scene.meshes)
+    handles, errors = _lod_table(scene.meshes, measured)
     if not len(handles):
         return mesh
     # per model, its mesh's levels (finest first; inf pads the shorter chains): the coarsest
@@ -187,12 +201,14 @@ def choose_lods(scene, models: np.ndarray, mesh: np.ndarray, height: int) -> np.
     return np.where(ok.any(axis=1), handles[mesh, last], mesh)
 
 
-def _lod_table(meshes) -> tuple[np.ndarray, np.ndarray]:
+def _lod_table(meshes, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(handles, errors) (H, K): row h lists mesh h's coarser levels and their errors (finest
-    first), padded with h itself at error inf; made once per set of levels (one numpy pass
-    per frame for the choice, whatever the number of meshes)."""
-    key = (len(meshes.meshes), len(meshes.lods))
-    cached = meshes.__dict__.get("_lod_table")
+    first; with ``measured``, the measured ones where known), padded with h itself at error
+    inf; made once per set of levels and of measurements (one numpy pass per frame for the
+    choice, whatever the number of meshes)."""
+    key = (len(meshes.meshes), len(meshes.lods), len(meshes.measured) if measured else -1)
+    slot = "_lod_table_measured" if measured else "_lod_table"
+    cached = meshes.__dict__.get(slot)
     if cached is not None and cached[0] == key:
         return cached[1]
     depth = max((len(chain) for chain in meshes.lods.values()), default=0)
@@ -201,9 +217,10 @@ def _lod_table(meshes) -> tuple[np.ndarray, np.ndarray]:
     errors = np.full((count, max(depth, 1)), np.inf)
     for base, chain in meshes.lods.items():
         for k, (handle, error) in enumerate(chain):
-            handles[base, k], errors[base, k] = handle, error
+            handles[base, k] = handle
+            errors[base, k] = meshes.measured.get(handle, error) if measured else error
     table = (handles, errors) if depth else (np.zeros((0, 1), np.int64), errors[:0])
-    meshes.__dict__["_lod_table"] = (key, table)
+    meshes.__dict__[slot] = (key, table)
     return table
 
 
@@ -238,19 +255,26 @@ def build_frame(scene, width: int, height: int, options: RenderOptions | None = 
     options = options or RenderOptions()
     cache = scene.__dict__.setdefault("_frame_cache", {})
     arrays = scene.arrays
+    # a frame of a moving camera (the view changed since the frame before) drawn the window's
+    # way chooses its levels of detail by their measured errors (choose_lods); a view at rest
+    # by their bounds, which renders use too
+    view_key = scene.view_matrix_key()
+    moving = (options.progressive and options.lod and cache.get("view") is not None
+              and cache["view"] != view_key)
+    cache["view"] = view_key
     key = None
     if not arrays.dynamic.any():
         cam = scene.camera
         paths = cache.get("curves")
         waiting = paths is not None and len(paths.paths) and paths.paths.waiting
         key = None if waiting else (
-            width, height, _options_key(options), scene.view_matrix_key(), cam.fov_deg,
+            width, height, _options_key(options), view_key, moving, cam.fov_deg,
             cam.near, cam.far, id(arrays), arrays.__dict__.get("cull_count"),
             id(scene.materials), id(scene.texture_of))
         kept = cache.get("frame")
         if key is not None and kept is not None and kept[0] == key:
             return kept[1]
-    frame = _build_frame(scene, width, height, options, cache)
+    frame = _build_frame(scene, width, height, options, cache, moving)
     if key is not None:
         cache["frame"] = (key, frame)
     return frame
@@ -281,7 +305,8 @@ def _options_key(options: RenderOptions) -> tuple:
             options.progressive)
 
 
-def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: dict):
+def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: dict,
+                 moving: bool = False):
     if "lights" not in cache:
         cache["lights"] = light_data(scene)
     lights = cache["lights"]
@@ -299,7 +324,7 @@ def _build_frame(scene, width: int, height: int, options: RenderOptions, cache: 
     visible = scene.visible_models()
     mesh, tex = arrays.model_mesh[visible], scene.texture_of[visible]
     if options.lod:
-        mesh = choose_lods(scene, visible, mesh, height)
+        mesh = choose_lods(scene, visible, mesh, height, measured=moving)
     # a camera that moves over a still scene keeps its batches while the same models, at the
     # same levels of detail, stay in view (their matrices and materials cannot have changed)
     batch_key = None if arrays.dynamic.any() else (

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,9 +15,16 @@ import numpy as np
 from engine.core.bounds import bounding_sphere
 from engine.core.mesh import MeshData, is_two_sided
 from engine.core.simplify import lod_chain
+from engine.core.surface_error import SurfaceDistance
+from engine.io import lod_cache
 
 #: Meshes smaller than this get no coarser levels (nothing to gain).
 LOD_MIN_TRIANGLES = 256
+#: Meshes larger than this keep their levels' bounds while the camera moves too: a level costs
+#: some 30-90 pairs a triangle of its mesh to measure (the Stanford bunny's 69 000 triangles: 6
+#: million a level, 700 moving frames), and for a mesh so dense the bound is near the measure
+#: (2x, where a sphere's is 5-10x)
+MEASURE_MAX_TRIANGLES = 8192
 
 
 @dataclass
@@ -27,7 +35,14 @@ class MeshStore:
 
     Levels are built when first needed (:meth:`build_lods`: before a backend uploads the
     meshes or a frame chooses levels), not at load: ``engine validate`` or ``info`` of a scene
-    with a 2-million-triangle model never pays for them."""
+    with a 2-million-triangle model never pays for them.
+
+    Each level's error is first its bound (the vertices' largest move).  Frames drawn while
+    the camera moves ask for the measured distance instead (engine.core.surface_error):
+    :meth:`want_measured` reads a mesh's levels' errors from engine.io.lod_cache or queues
+    the levels, :meth:`measure` works through the queue a slice of pairs at a time (keeping
+    what it measured in the cache), and :attr:`measured` holds each level's result (never
+    above its bound)."""
 
     meshes: list[MeshData] = field(default_factory=list)
     names: list[str] = field(default_factory=list)
@@ -39,6 +54,17 @@ class MeshStore:
     _radii: list[float] = field(default_factory=list)
     #: handles whose levels are still to be built (build_lods)
     _pending: list[int] = field(default_factory=list)
+    #: per level handle: its measured error, at most its bound (:meth:`measure`)
+    measured: dict[int, float] = field(default_factory=dict)
+    #: per level handle not measured yet: (its mesh, the vertices' clusters)
+    _clusters: dict[int, tuple[int, np.ndarray]] = field(default_factory=dict)
+    #: level handles queued for measuring, the first one's measurement under way
+    _queue: list[int] = field(default_factory=list)
+    _measuring: SurfaceDistance | None = None
+    #: per mesh asked for: its key in engine.io.lod_cache (None: the cache is off)
+    _keys: dict[int, str | None] = field(default_factory=dict)
+    #: per level handle measured: the measurement itself (what the cache keeps)
+    _raw: dict[int, float] = field(default_factory=dict)
 
     def add(self, mesh: MeshData, name: str, with_lods: bool = True) -> int:
         used = np.zeros(mesh.vertex_count, dtype=bool)
@@ -58,9 +84,64 @@ class MeshStore:
             mesh, name = self.meshes[handle], self.names[handle]
             center, radius, sided = self._centers[handle], self._radii[handle], \
                 self.two_sided[handle]
-            self.lods[handle] = [(self._append(level.mesh, f"{name} (lod {level.error:.3g})",
-                                               center, radius, sided), level.error)
-                                 for level in lod_chain(mesh)]
+            chain = []
+            for level in lod_chain(mesh):
+                h = self._append(level.mesh, f"{name} (lod {level.error:.3g})", center, radius,
+                                 sided)
+                self._clusters[h] = (handle, level.cluster)
+                chain.append((h, level.error))
+            self.lods[handle] = chain
+
+    def want_measured(self, handles) -> None:
+        """Have the levels of meshes ``handles`` measured: read from the cache
+        (engine.io.lod_cache) the first time a mesh is asked for, else queued."""
+        for base in handles:
+            base = int(base)
+            chain = self.lods.get(base, ())
+            if not chain or base in self._keys:
+                continue
+            if self.meshes[base].triangle_count > MEASURE_MAX_TRIANGLES:
+                self._keys[base] = None  # asked for and left at its bounds
+                continue
+            key = self._keys[base] = lod_cache.key_of(self.meshes[base])
+            known = lod_cache.lookup(key, len(chain)) if key is not None else None
+            known = [] if known is None else known.tolist()
+            for k, (level, bound) in enumerate(chain):
+                if k < len(known):  # measured by an earlier run
+                    self._raw[level] = known[k]
+                    self.measured[level] = min(known[k], bound)
+                    del self._clusters[level]
+                else:
+                    self._queue.append(level)
+
+    def measure(self, pairs: int) -> bool:
+        """Measure the queued levels for about ``pairs`` point-triangle pairs (at least one
+        sample); True when a level's measurement was completed."""
+        completed = False
+        while self._queue and pairs > 0:
+            level = self._queue[0]
+            base, cluster = self._clusters[level]
+            if self._measuring is None:
+                self._measuring = SurfaceDistance(self.meshes[base], self.meshes[level],
+                                                  cluster)
+            work = self._measuring
+            before = work.pairs_done
+            work.step(pairs)
+            pairs -= max(work.pairs_done - before, 1)
+            if work.done:
+                chain = self.lods[base]
+                bound = next(error for h, error in chain if h == level)
+                self._raw[level] = work.value
+                self.measured[level] = min(work.value, bound)
+                del self._clusters[level]
+                self._queue.pop(0)
+                self._measuring, completed = None, True
+                if self._keys.get(base):  # the levels measured so far, finest first
+                    run = [self._raw[h] for h, _ in itertools.takewhile(
+                        lambda item: item[0] in self._raw, chain)]
+                    if run:
+                        lod_cache.keep(self._keys[base], run)
+        return completed
 
     def _append(self, mesh, name, center, radius, two_sided: bool = False) -> int:
         self.two_sided.append(two_sided)
