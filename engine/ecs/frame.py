@@ -164,7 +164,7 @@ def light_data(scene) -> LightData:
 
 
 #: point-triangle pairs of level measuring (engine.core.surface_error) a moving frame spends:
-#: about 2-4 ms here; a 960-triangle sphere's four levels take some 40 frames
+#: about 1-3 ms here; a 960-triangle sphere's four levels take some 40 frames
 MEASURE_PAIRS = 8192
 
 
