@@ -173,3 +173,25 @@ def test_flat_and_degenerate_meshes_keep_finite_levels():
                                        np.arange(2, n)], axis=1))
     level = cluster_level(slivers, 4)
     assert np.isfinite(level.mesh.positions).all()
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e-300])
+def test_levels_and_their_measure_do_not_depend_on_the_units(scale):
+    """A mesh 1e300 or 1e-300 wide gets the same levels, bounds and measures, relative to its
+    size, with no overflow or underflow on the way (no warning either)."""
+    import warnings
+
+    sphere = _sphere()
+    big = MeshData(sphere.positions * scale, sphere.indices, sphere.normals, sphere.texcoords)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scaled = lod_chain(big)
+        measures = [SurfaceDistance(big, level.mesh, level.cluster).measure() / scale
+                    for level in scaled]
+    unit = lod_chain(sphere)
+    assert [level.mesh.triangle_count for level in scaled] == [
+        level.mesh.triangle_count for level in unit]
+    for level, one, measure in zip(scaled, unit, measures):
+        assert level.error / scale == pytest.approx(one.error, rel=0.1)
+        assert measure == pytest.approx(SurfaceDistance(sphere, one.mesh, one.cluster).measure(),
+                                        rel=0.1)

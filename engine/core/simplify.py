@@ -73,7 +73,9 @@ def _level(mesh: MeshData, cluster: np.ndarray, tri: np.ndarray) -> Level:
     positions = _quadric_positions(p, mesh.indices, cluster, mean(p))
     normals = normalize(mean(mesh.normals))[0] if mesh.normals is not None else None
     texcoords = mean(mesh.texcoords) if mesh.texcoords is not None else None
-    error = float(np.linalg.norm(p - positions[cluster], axis=1).max())
+    scale = float(np.abs(p).max(initial=0.0))
+    scale = scale if 0.0 < scale < np.inf else 1.0  # lengths in its units: no overflow
+    error = float(np.linalg.norm((p - positions[cluster]) / scale, axis=1).max()) * scale
     return Level(MeshData(positions, tri, normals, texcoords), error, cluster)
 
 
@@ -87,8 +89,11 @@ def _quadric_positions(p: np.ndarray, indices: np.ndarray, cluster: np.ndarray,
     largest are dropped); a cluster whose point falls outside its vertices' box keeps the
     mean, so no vertex moves further than the cell it is in."""
     k = len(mean)
-    if not len(indices):
+    scale = float(np.abs(p).max(initial=0.0))
+    if not len(indices) or not 0.0 < scale < np.inf:
         return mean
+    # in units of the mesh's reach from the origin: no product below overflows or vanishes
+    p, centre = p / scale, mean / scale
     a, b, c = p[indices[:, 0]], p[indices[:, 1]], p[indices[:, 2]]
     n = np.cross(b - a, c - a)                       # |n|: twice the area, the weight
     area2 = np.sqrt(np.einsum("ij,ij->i", n, n))
@@ -102,16 +107,16 @@ def _quadric_positions(p: np.ndarray, indices: np.ndarray, cluster: np.ndarray,
     q = np.empty((k, 3, 3))
     for (i, j), total in zip(pairs, sums):
         q[:, i, j] = q[:, j, i] = total
-    rhs = -(np.einsum("kij,kj->ki", q, mean) + np.stack(sums[6:], axis=1))
+    rhs = -(np.einsum("kij,kj->ki", q, centre) + np.stack(sums[6:], axis=1))
     vals, vecs = np.linalg.eigh(q)
     keep = vals > 1e-3 * vals[:, -1:]
     inverse = np.where(keep, 1.0 / np.where(keep, vals, 1.0), 0.0)
-    x = mean + np.einsum("kij,kj->ki", vecs, inverse * np.einsum("kji,kj->ki", vecs, rhs))
+    x = centre + np.einsum("kij,kj->ki", vecs, inverse * np.einsum("kji,kj->ki", vecs, rhs))
     order = np.argsort(cluster, kind="stable")   # every cluster has a vertex: none empty
     starts = np.searchsorted(cluster[order], np.arange(k))
     lo, hi = np.minimum.reduceat(p[order], starts), np.maximum.reduceat(p[order], starts)
     inside = np.isfinite(x).all(axis=1) & ((x >= lo) & (x <= hi)).all(axis=1)
-    return np.where(inside[:, None], x, mean)
+    return np.where(inside[:, None], np.clip(x, lo, hi) * scale, mean)
 
 
 def lod_chain(mesh: MeshData, cells=(16, 8, 6, 4, 2), min_ratio: float = 0.6) -> list[Level]:

@@ -116,6 +116,9 @@ class SurfaceDistance:
     def __init__(self, mesh: MeshData, level: MeshData, cluster: np.ndarray):
         pos, idx = mesh.positions, mesh.indices
         spos, sidx = level.positions, level.indices
+        scale = float(np.abs(pos).max(initial=0.0))
+        self._scale = scale if 0.0 < scale < np.inf else 1.0
+        pos, spos = pos / self._scale, spos / self._scale  # no square below overflows
         k = len(spos)
         corners = cluster[idx]                                  # (t, 3) clusters
         level_start, level_tris = _by_key(sidx.ravel(), k)
@@ -142,15 +145,20 @@ class SurfaceDistance:
                                 np.repeat(np.arange(n) + m + 3 * n, 3)]),
                 np.concatenate([lused, ends, sidx.ravel()]),
                 mesh_start, mesh_tris, pos[idx]))
-        self.value = 0.0 if len(sidx) else np.inf  # a level with no triangles: nothing kept
+        self._value = 0.0 if len(sidx) else np.inf  # a level with no triangles: nothing kept
         self._side, self._next = 0, 0
         #: point-triangle pairs in all, and measured so far
         self.pairs = int(sum(side.pairs_before[-1] for side in self._sides))
         self.pairs_done = 0
 
     @property
+    def value(self) -> float:
+        """The largest distance measured so far (in the mesh's units; inf: not measurable)."""
+        return self._value * self._scale
+
+    @property
     def done(self) -> bool:
-        return self._side >= len(self._sides) or not np.isfinite(self.value)
+        return self._side >= len(self._sides) or not np.isfinite(self._value)
 
     def step(self, pairs: int) -> bool:
         """Measure about ``pairs`` more point-triangle pairs (whole samples, at least one);
@@ -161,7 +169,7 @@ class SurfaceDistance:
             limit = side.pairs_before[lo] + pairs
             hi = max(lo + 1, int(np.searchsorted(side.pairs_before, limit, side="right")) - 1)
             hi = min(hi, side.count)
-            self.value = max(self.value, side.measure(lo, hi))
+            self._value = max(self._value, side.measure(lo, hi))
             done = int(side.pairs_before[hi] - side.pairs_before[lo])
             self.pairs_done += done
             pairs -= max(done, 1)
