@@ -23,12 +23,19 @@ from engine.core.normals import normalize
 
 
 class Level(NamedTuple):
-    """A coarser level of a mesh: its mesh, its error bound, and per vertex of the mesh the
-    level's vertex it went into."""
+    """A coarser level of a mesh: its mesh, its error bound, per vertex of the mesh the
+    level's vertex it went into, and the cells it was made with (``clusters(mesh, cells)``
+    gives ``cluster`` again, for whoever does not keep it)."""
 
     mesh: MeshData
     error: float
     cluster: np.ndarray
+    cells: int
+
+
+def clusters(mesh: MeshData, cells: int) -> np.ndarray:
+    """Per vertex of ``mesh``, its cluster on a grid of ``cells`` (the level's vertex)."""
+    return _clustered(mesh, cells)[0]
 
 
 def cluster_simplify(mesh: MeshData, cells: int) -> tuple[MeshData, float]:
@@ -39,7 +46,7 @@ def cluster_simplify(mesh: MeshData, cells: int) -> tuple[MeshData, float]:
 
 def cluster_level(mesh: MeshData, cells: int) -> Level:
     """:func:`cluster_simplify` with the vertices' clusters."""
-    return _level(mesh, *_clustered(mesh, cells))
+    return _level(mesh, *_clustered(mesh, cells), cells)
 
 
 def _clustered(mesh: MeshData, cells: int) -> tuple[np.ndarray, np.ndarray]:
@@ -62,7 +69,7 @@ def _clustered(mesh: MeshData, cells: int) -> tuple[np.ndarray, np.ndarray]:
     return cluster, tri
 
 
-def _level(mesh: MeshData, cluster: np.ndarray, tri: np.ndarray) -> Level:
+def _level(mesh: MeshData, cluster: np.ndarray, tri: np.ndarray, cells: int) -> Level:
     p = mesh.positions
     count = np.bincount(cluster).astype(np.float64)
 
@@ -76,7 +83,7 @@ def _level(mesh: MeshData, cluster: np.ndarray, tri: np.ndarray) -> Level:
     scale = float(np.abs(p).max(initial=0.0))
     scale = scale if 0.0 < scale < np.inf else 1.0  # lengths in its units: no overflow
     error = float(np.linalg.norm((p - positions[cluster]) / scale, axis=1).max()) * scale
-    return Level(MeshData(positions, tri, normals, texcoords), error, cluster)
+    return Level(MeshData(positions, tri, normals, texcoords), error, cluster, cells)
 
 
 def _quadric_positions(p: np.ndarray, indices: np.ndarray, cluster: np.ndarray,
@@ -126,6 +133,6 @@ def lod_chain(mesh: MeshData, cells=(16, 8, 6, 4, 2), min_ratio: float = 0.6) ->
     for c in cells:
         cluster, tri = _clustered(mesh, c)
         if 0 < len(tri) <= min_ratio * previous:
-            out.append(_level(mesh, cluster, tri))
+            out.append(_level(mesh, cluster, tri, c))
             previous = len(tri)
     return out

@@ -14,7 +14,7 @@ import numpy as np
 
 from engine.core.bounds import bounding_sphere
 from engine.core.mesh import MeshData, is_two_sided
-from engine.core.simplify import lod_chain
+from engine.core.simplify import clusters, lod_chain
 from engine.core.surface_error import SurfaceDistance
 from engine.io import lod_cache
 
@@ -56,8 +56,9 @@ class MeshStore:
     _pending: list[int] = field(default_factory=list)
     #: per level handle: its measured error, at most its bound (:meth:`measure`)
     measured: dict[int, float] = field(default_factory=dict)
-    #: per level handle not measured yet: (its mesh, the vertices' clusters)
-    _clusters: dict[int, tuple[int, np.ndarray]] = field(default_factory=dict)
+    #: per level handle not measured yet: (its mesh, the cells it was made with: the
+    #: vertices' clusters are made again to measure it, not kept meanwhile)
+    _unmeasured: dict[int, tuple[int, int]] = field(default_factory=dict)
     #: level handles queued for measuring, the first one's measurement under way
     _queue: list[int] = field(default_factory=list)
     _measuring: SurfaceDistance | None = None
@@ -88,7 +89,7 @@ class MeshStore:
             for level in lod_chain(mesh):
                 h = self._append(level.mesh, f"{name} (lod {level.error:.3g})", center, radius,
                                  sided)
-                self._clusters[h] = (handle, level.cluster)
+                self._unmeasured[h] = (handle, level.cells)
                 chain.append((h, level.error))
             self.lods[handle] = chain
 
@@ -110,7 +111,7 @@ class MeshStore:
                 if k < len(known):  # measured by an earlier run
                     self._raw[level] = known[k]
                     self.measured[level] = min(known[k], bound)
-                    del self._clusters[level]
+                    del self._unmeasured[level]
                 else:
                     self._queue.append(level)
 
@@ -120,10 +121,10 @@ class MeshStore:
         completed = False
         while self._queue and pairs > 0:
             level = self._queue[0]
-            base, cluster = self._clusters[level]
+            base, cells = self._unmeasured[level]
             if self._measuring is None:
                 self._measuring = SurfaceDistance(self.meshes[base], self.meshes[level],
-                                                  cluster)
+                                                  clusters(self.meshes[base], cells))
             work = self._measuring
             before = work.pairs_done
             work.step(pairs)
@@ -133,7 +134,7 @@ class MeshStore:
                 bound = next(error for h, error in chain if h == level)
                 self._raw[level] = work.value
                 self.measured[level] = min(work.value, bound)
-                del self._clusters[level]
+                del self._unmeasured[level]
                 self._queue.pop(0)
                 self._measuring, completed = None, True
                 if self._keys.get(base):  # the levels measured so far, finest first
