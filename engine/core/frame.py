@@ -65,8 +65,10 @@ class RenderOptions:
     shading: str = "phong"       # SHADING_MODES
     texture_filter: str = "trilinear"  # TEXTURE_FILTERS
     #: the window's way: a path level not yet sampled is drawn at the finest level sampled and
-    #: sampled between frames (a fast first frame); False (renders, animations, checks): each
-    #: frame samples what it needs, so a frame is a function of t alone, whatever came before
+    #: sampled between frames (a fast first frame), and while the view moves the levels of
+    #: detail go by their measured errors (engine.ecs.frame.choose_lods); False (renders,
+    #: animations, checks): each frame samples what it needs and uses the levels' bounds, so a
+    #: frame is a function of t alone, whatever came before
     progressive: bool = False
 
     def __post_init__(self):
