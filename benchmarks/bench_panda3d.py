@@ -12,7 +12,8 @@ a frame about its lookAt point and read every frame back to memory (the project'
 ``engine bench --orbit 0.5``; panda3d an offscreen buffer with ``RTMCopyRam``), per-pixel lit
 (``setShaderAuto``), at the same size.  The table gives the median frame time after 10 frames
 of warm-up (with ``--rounds N``: the two run N times in turn, and each one's median of those).  The project draws with its default levels of detail; panda3d has none, so it draws
-every sphere whole.  One node per model, as each model is one entity here.
+every sphere whole (the table gives both triangle counts).  One node per model, as each model
+is one entity here.
 
 panda3d runs in its own environment (it is no dependency of the project): ``--panda-python``,
 or a virtual environment made on first use under ``~/.cache/cg-scene-engine/panda3d``
@@ -163,8 +164,9 @@ def _grid_scene(folder: Path, count: int) -> Path:
     return path
 
 
-def _export(scene_path: Path, size: tuple[int, int], out: Path) -> None:
-    """What the project draws of ``scene_path`` at its start, as arrays for panda3d."""
+def _export(scene_path: Path, size: tuple[int, int], out: Path) -> int:
+    """What the project draws of ``scene_path`` at its start, as arrays for panda3d; returns
+    how many triangles that is (the models in view there, each whole)."""
     from engine.core.frame import RenderOptions
     from engine.ecs.frame import build_frame
     from engine.ecs.scene import load_scene
@@ -186,11 +188,13 @@ def _export(scene_path: Path, size: tuple[int, int], out: Path) -> None:
         colours.append(batch.materials[:, 0:6])
     cam = scene.camera
     (light,) = [l for l in scene.lights() if l.kind == "directional"]
+    total = sum(scene.meshes.meshes[b.mesh].triangle_count * len(b.models) for b in frame.batches)
     np.savez(out, meshes=len(handles), mesh_of=np.array(mesh_of), models=np.concatenate(models),
              colours=np.concatenate(colours), eye=np.asarray(cam.position, float),
              target=np.asarray(cam.look_at, float), up=np.asarray(cam.up, float),
              lens=np.array([cam.fov_deg, cam.near, cam.far]), orbit=ORBIT_DEG, warm=WARM_UP,
              light=np.asarray(light.direction, float), **arrays)
+    return total
 
 
 def main() -> None:
@@ -221,7 +225,7 @@ def main() -> None:
         side.write_text(PANDA_SIDE)
         for label, path in scenes:
             arrays = tmp / "scene.npz"
-            _export(path, size, arrays)
+            whole = _export(path, size, arrays)
             look = []
             if args.look is not None:
                 from engine.ecs.scene import load_scene
@@ -232,7 +236,7 @@ def main() -> None:
                 save_image(render(load_scene(path), 0.0, size, backend="gl"),
                            args.look / f"{stem}.project.png")
                 look = [str(args.look / f"{stem}.panda3d.png")]
-            mine, theirs = [], []
+            mine, theirs, drawn = [], [], []
             for _ in range(max(1, args.rounds)):
                 ours = bench(path, "gl", args.frames + WARM_UP, size, orbit_deg=ORBIT_DEG,
                              readback=True)
@@ -241,17 +245,21 @@ def main() -> None:
                                       capture_output=True, text=True)
                 panda = json.loads(done.stdout.strip().splitlines()[-1])
                 mine.append(ours["frame_ms_median"])
+                drawn.append(ours["triangles"])
                 theirs.append(panda["frame_ms_median"])
-            rows.append((label, float(np.median(mine)), float(np.median(theirs))))
+            rows.append((label, float(np.median(mine)), float(np.median(theirs)), drawn[-1],
+                         whole))
             print(f"  {label:16s} project {' '.join(f'{v:.2f}' for v in mine)} ms   panda3d "
                   f"{' '.join(f'{v:.2f}' for v in theirs)} ms", file=sys.stderr)
     print(f"\nmedian frame time, camera turning {ORBIT_DEG} deg a frame, {size[0]}x{size[1]}, "
           f"every frame read back, {panda['renderer']}; median of {max(1, args.rounds)} "
           f"round{'s' * (args.rounds > 1)} in turn\n")
-    print("| scene | project (gl) | panda3d | project / panda3d |")
-    print("|---|---|---|---|")
-    for label, mine, theirs in rows:
-        print(f"| {label} | {mine:.2f} ms | {theirs:.2f} ms | {mine / theirs:.2f} |")
+    print("| scene | project (gl) | panda3d | project / panda3d | triangles: the project's last "
+          "frame / the models in view at the start whole (panda3d's) |")
+    print("|---|---|---|---|---|")
+    for label, mine, theirs, drawn, whole in rows:
+        print(f"| {label} | {mine:.2f} ms | {theirs:.2f} ms | {mine / theirs:.2f} | {drawn} / "
+              f"{whole} |")
 
 
 if __name__ == "__main__":
