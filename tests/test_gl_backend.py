@@ -453,3 +453,30 @@ def test_gl_uploads_a_scanned_mesh_in_the_vertex_caches_order():
 
     uploaded = rows(vertices[triangles][:, :, :3])
     assert np.array_equal(uploaded, rows(mesh.positions[mesh.indices].astype(np.float32)))
+
+
+def test_present_copies_the_last_frame_texel_for_texel(examples):
+    """GLBackend.present (the window's copy onto its screen, a quad read at the pixels'
+    centres) gives the frame's own pixels, into a bigger target only where the frame is, and
+    the next frame draws the same as ever after it."""
+    from engine.core.frame import RenderOptions
+
+    scene = load_scene(examples / "textures.xml")
+    target = render_frame(scene, 0.0, (97, 61), RenderOptions(), "gl")
+    expected = target.read_color()
+    ctx = target.ctx
+    with ctx:
+        screen = ctx.framebuffer([ctx.texture((120, 80), 4)])
+        screen.use()
+        screen.clear(0.25, 0.5, 0.75, 1.0)
+    target.present(screen)
+    with ctx:
+        got = np.frombuffer(screen.read(components=3, alignment=1), np.uint8)
+    got = got.reshape(80, 120, 3)[::-1]   # top row first, as read_color
+    assert np.array_equal(got[80 - 61:, :97], expected)
+    assert (got[:80 - 61] == (64, 128, 191)).all() and (got[:, 97:] == (64, 128, 191)).all()
+    again = render_frame(scene, 0.0, (97, 61), RenderOptions(), "gl").read_color()
+    assert np.array_equal(again, expected)
+    with ctx:
+        assert ctx.error == "GL_NO_ERROR"
+        screen.release()

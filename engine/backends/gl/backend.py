@@ -110,7 +110,7 @@ class GLBackend(Backend):
         self.textures: list = []
         self._filters: list = []  # the texture_filter each texture is set to (None: not yet)
         self._overlays = None  # LineSets, made with the line program on first use
-        self._present = None   # a colour-only framebuffer to copy from, made on first use
+        self._present = None   # (program, buffer, vertex array) present draws with, made then
         self._circles = None   # the unit great circles every bounding sphere is drawn with
         self._instances = InstanceBuffers(self.ctx)
         # llvmpipe: flushed every few thousand triangles, to rasterize while the next are set up
@@ -374,11 +374,29 @@ class GLBackend(Backend):
 
     def present(self, framebuffer) -> None:
         """Copy the last frame's colour into ``framebuffer`` of the same context (the window's
-        screen), on the GPU: no read-back."""
-        with self.ctx:
+        screen), on the GPU: no read-back.  A quad over the view reads the colour texture at
+        the pixels' centres, not glBlitFramebuffer: llvmpipe makes its blitter's shaders on the
+        first blit, 35-55 ms of a window's first frame, where this program is compiled like
+        the others (its first draw 12-16 ms) and costs the same as a blit after (1.1 ms at
+        1024x768); the pixels are the same."""
+        import moderngl
+
+        ctx = self.ctx
+        with ctx:
             if self._present is None:
-                self._present = self.ctx.framebuffer([self._color])
-            self.ctx.copy_framebuffer(framebuffer, self._present)
+                prog = ctx.program(vertex_shader=shaders.PRESENT_VERTEX,
+                                   fragment_shader=shaders.PRESENT_FRAGMENT)
+                corners = ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], "f4").tobytes())
+                self._present = (prog, corners,
+                                 ctx.vertex_array(prog, [(corners, "2f", "in_corner")]))
+                prog["image"].value = 0
+                self._color.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            _, _, quad = self._present
+            framebuffer.use()
+            ctx.viewport = (0, 0, self.width, self.height)
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+            self._color.use(0)
+            quad.render(moderngl.TRIANGLE_STRIP, vertices=4)
 
     def close(self) -> None:
         """Free this backend's GL objects; the context too unless it was lent (a window's)."""
@@ -390,9 +408,9 @@ class GLBackend(Backend):
             self._instances.release()
             if self._overlays is not None:
                 self._overlays.release()
-            for obj in (self.fbo, self.fbo_ids, self._present, self._circles, self._color,
-                        self._ids, self._depth, self._path_depth, *self._programs.values(),
-                        *self.textures):
+            for obj in (self.fbo, self.fbo_ids, *(self._present or ()), self._circles,
+                        self._color, self._ids, self._depth, self._path_depth,
+                        *self._programs.values(), *self.textures):
                 if obj is not None:
                     obj.release()
             for vbo, ibo, _ in filter(None, self.meshes):

@@ -212,3 +212,20 @@ uniform vec3 color;
 layout(location = 0) out vec4 out_color;
 void main() { out_color = vec4(color, 1.0); }
 """
+
+#: the last frame's colour onto a window's screen (GLBackend.present): a quad over the view,
+#: its texture read NEAREST at the pixels' centres, texel for pixel
+PRESENT_VERTEX = """
+#version 330
+in vec2 in_corner;   // -1 or 1 each
+out vec2 v_uv;
+void main() { v_uv = in_corner * 0.5 + 0.5; gl_Position = vec4(in_corner, 0.0, 1.0); }
+"""
+
+PRESENT_FRAGMENT = """
+#version 330
+uniform sampler2D image;
+in vec2 v_uv;
+layout(location = 0) out vec4 out_color;
+void main() { out_color = texture(image, v_uv); }
+"""
