@@ -33,7 +33,16 @@ faster than the texelFetch, but the copy would be a second output of every progr
 before the paths.  Thinning the belt's chords by a screen density grid (a hash per loop
 against K / density, the grid's edges kept) keeps MAE under 0.002, but even with the grid
 given for free it gains under 10 %: lanes must decide alike to skip work, so the chunks must
-be sorted by their hash, which costs the cache locality of space order (+20 %).  Building the
+be sorted by their hash, which costs the cache locality of space order (+20 %).  Nor does
+leaving the chunks out before the pass, in space order: two compute passes (each piece of 4
+chords adding its pixels to its 16-pixel tile, then each block of 64 records keeping the chunks
+whose loop hash is below 8 / the depth of their thinnest tile, packed first) dropped half the
+solar system's chunks for 1-1.5 ms of the pass's ~20 in motion, MAE against full detail 0.027
+-> 0.11, and holes along a thin ring's edges (tests/test_paths_in_motion.py's belt: MAE 0.33):
+the chords dropped are the ones the lit check already makes cheap; what costs is the chords
+that draw, each pixel reached by the first few.  Nor drawing a chunk's unlit chords after
+checking all of them (the lanes of a SIMD unit then wait for the most chords drawn instead of
+for every chord any lane draws): the same time.  Building the
 next frame on a second thread while the pass runs (the dispatch through ctypes, which lets go
 of the GIL) gains 6-8 %: the pass already keeps both cores busy.
 
@@ -237,12 +246,21 @@ def interleave(order: np.ndarray, regions: int, group: int = _GROUP) -> np.ndarr
     every pixel lit 40 times).  Dealt out, the threads work in different runs, and a work
     group still holds neighbouring chunks.  (llvmpipe, 2 threads: the pass 31-33 -> 27-30 ms;
     a random order, 51 ms.)"""
-    if regions <= 1 or len(order) <= group:
+    n = len(order)
+    if regions <= 1 or n <= group:
         return order
-    runs = np.array_split(order, regions)
-    blocks = max(-(-len(run) // group) for run in runs)
-    dealt = [run[b * group:(b + 1) * group] for b in range(blocks) for run in runs]
-    return np.concatenate(dealt)
+    # np.array_split's runs: the first n % regions one longer; each element's place is the
+    # size of the (block, run) pieces dealt before its own plus its offset in that piece
+    lengths = np.full(regions, n // regions)
+    lengths[:n % regions] += 1
+    blocks = -(-int(lengths[0]) // group)
+    sizes = np.clip(lengths[None, :] - group * np.arange(blocks)[:, None], 0, group).ravel()
+    starts = np.cumsum(sizes) - sizes                     # (block, run) -> first place
+    run = np.repeat(np.arange(regions), lengths)
+    offset = np.arange(n) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    out = np.empty_like(order)
+    out[starts[(offset // group) * regions + run] + offset % group] = order
+    return out
 
 
 class PathRaster:
@@ -256,6 +274,7 @@ class PathRaster:
         self._paths = None       # the PathLevels uploaded
         self._levels: dict = {}  # level -> its points' texture (_level)
         self._matrices = None    # per-loop clip matrices, rewritten each draw
+        self._tables: dict = {}  # level -> every chunk's record (_table)
         self._regions = cpu_driver_threads(ctx)  # work groups that run at once (interleave)
         self.skip_runs = 0       # draws that left out lit chords (a view in motion)
 
@@ -305,35 +324,64 @@ class PathRaster:
             self._levels[level] = texture
         return self._levels[level]
 
+    def _records(self, draws, frame, remap) -> dict:
+        """Write the clip matrices of the loops ``draws`` (of one PathLevels) draw into the
+        matrix buffer, draw after draw, and bind it; per level drawn, the chunk records (first,
+        count, matrix, 0) of every draw, dealt out (interleave).  Per frame this is numpy over
+        the chunks in view and the matrices of their loops only (a moving draw's comet: one of
+        the 4014; 4 -> 2 ms a moving frame of the solar system, in a slow hour)."""
+        self._use(draws[0].paths)
+        clips, records, base = [], {}, 0
+        for draw in draws:
+            # the matrices of the loops drawn only (a moving draw's few of all the frames)
+            used = np.bincount(draw.frame_of, minlength=len(draw.frames)) > 0
+            slot = np.cumsum(used) - 1 + base                            # loop -> its matrix
+            clip = paths_clip_matrices(frame, draw.frames[used], remap)  # (m, 4, 4) float32
+            clips.append(clip.transpose(0, 2, 1))                        # column-major
+            matrix = slot[draw.frame_of].astype(np.uint32)
+            for level in distinct(draw.level).tolist():
+                sel = np.flatnonzero(draw.level == level)
+                part = np.take(self._table(level), draw.which[sel], axis=0)
+                part[:, 2] = matrix[sel]
+                records.setdefault(level, []).append(part)
+            base += len(clip)
+        data = np.ascontiguousarray(np.concatenate(clips))
+        if data.nbytes > self._matrices.size:
+            self._matrices.orphan(data.nbytes)
+        self._matrices.write(data.tobytes())
+        self._matrices.bind_to_storage_buffer(1)
+        out = {}
+        for level, parts in records.items():
+            part = parts[0] if len(parts) == 1 else np.concatenate(parts)
+            out[level] = part[interleave(np.arange(len(part)), self._regions)]
+        return out
+
+    def _table(self, level: int) -> np.ndarray:
+        """(H, 4) uint32 every chunk's record at ``level``, its matrix left 0: (first, count,
+        0, 0), made once per level (one row gather a frame instead of three)."""
+        if level not in self._tables:
+            paths = self._paths
+            table = np.zeros((len(paths), 4), np.uint32)
+            table[:, 0], table[:, 1] = paths.first[:, level], paths.count[:, level]
+            self._tables[level] = table
+        return self._tables[level]
+
     def _passes(self, draws, frame, remap, program, size) -> None:
         """Run ``program`` over ``draws``: their buffers bound, one dispatch per level."""
-        program["size"].value = size
-        program["points"].value = POINTS_UNIT
-        for draw in draws:
-            if not len(draw):
-                continue
-            self._use(draw.paths)
-            clip = paths_clip_matrices(frame, draw.frames, remap)       # (m, 4, 4) float32
-            data = np.ascontiguousarray(clip.transpose(0, 2, 1))         # column-major
-            if data.nbytes > self._matrices.size:
-                self._matrices.orphan(data.nbytes)
-            self._matrices.write(data.tobytes())
-            self._matrices.bind_to_storage_buffer(1)
-            for level in distinct(draw.level).tolist():
-                sel = interleave(np.flatnonzero(draw.level == level), self._regions)
-                chunks = draw.which[sel]
-                records = np.zeros((len(sel), 4), np.uint32)
-                records[:, 0] = draw.paths.first[chunks, level]
-                records[:, 1] = draw.paths.count[chunks, level]
-                records[:, 2] = draw.frame_of[sel]
-                buffer = self.ctx.buffer(records.tobytes())
+        drawn = [d for d in draws if len(d)]
+        for paths in {id(d.paths): d.paths for d in drawn}.values():
+            records = self._records([d for d in drawn if d.paths is paths], frame, remap)
+            program["size"].value = size
+            program["points"].value = POINTS_UNIT
+            for level, part in records.items():
+                buffer = self.ctx.buffer(part.tobytes())
                 self._level(level).use(POINTS_UNIT)
                 buffer.bind_to_storage_buffer(2)
-                program["chunk_count"].value = len(sel)
+                program["chunk_count"].value = len(part)
                 step = _DISPATCH_GROUPS * _GROUP
-                for offset in range(0, len(sel), step):
+                for offset in range(0, len(part), step):
                     program["chunk_offset"].value = offset
-                    program.run(-(-min(step, len(sel) - offset) // _GROUP))
+                    program.run(-(-min(step, len(part) - offset) // _GROUP))
                 buffer.release()
         self.ctx.memory_barrier()
 
@@ -371,6 +419,7 @@ class PathRaster:
         for buffer in self._levels.values():
             buffer.release()
         self._levels.clear()
+        self._tables.clear()
         if self._matrices is not None:
             self._matrices.release()
             self._matrices = None
