@@ -211,28 +211,35 @@ def _unit(x, y, z):
     return x / s, y / s, z / s
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _light(attr, m, light_kind, light_pos, light_dir, light_cos, tex, rgb):
     """rgb = tex (Ka + Ke + Kd sum max(N.L, 0)) + Ks sum max(V.R, 0)^shininess, with the
-    camera at the origin (shading.light_terms)."""
+    camera at the origin (shading.light_terms).  Written without ``continue`` and with one
+    test deciding whether a light counts: numba's code for the loop with two ``continue``s and
+    the normals behind an ``if`` took twice as long (test_4_6's shade: 20 -> 9 ms on one
+    thread), for the same numbers."""
     px, py, pz = np.float64(attr[0]), np.float64(attr[1]), np.float64(attr[2])
     lambert = 0.0
     sr = sg = sb = 0.0
-    if light_kind.shape[0]:
-        nx, ny, nz = _unit(np.float64(attr[3]), np.float64(attr[4]), np.float64(attr[5]))
-        vx, vy, vz = _unit(-px, -py, -pz)
-        for k in range(light_kind.shape[0]):
-            if light_kind[k] == 0:
-                lx, ly, lz = light_dir[k, 0], light_dir[k, 1], light_dir[k, 2]
-            else:
-                lx, ly, lz = _unit(light_pos[k, 0] - px, light_pos[k, 1] - py,
-                                   light_pos[k, 2] - pz)
-            ndl = nx * lx + ny * ly + nz * lz
-            if not ndl > 0:
-                continue
-            if light_kind[k] == 2 and not (-(lx * light_dir[k, 0] + ly * light_dir[k, 1]
-                                             + lz * light_dir[k, 2]) > light_cos[k]):
-                continue
+    if light_kind.shape[0] == 0:  # no lights: no lighting work
+        rgb[0] = (m[3] + m[9] + m[0] * lambert) * tex[0] + sr
+        rgb[1] = (m[4] + m[10] + m[1] * lambert) * tex[1] + sg
+        rgb[2] = (m[5] + m[11] + m[2] * lambert) * tex[2] + sb
+        return
+    nx, ny, nz = _unit(np.float64(attr[3]), np.float64(attr[4]), np.float64(attr[5]))
+    vx, vy, vz = _unit(-px, -py, -pz)
+    for k in range(light_kind.shape[0]):
+        if light_kind[k] == 0:
+            lx, ly, lz = light_dir[k, 0], light_dir[k, 1], light_dir[k, 2]
+        else:
+            lx, ly, lz = _unit(light_pos[k, 0] - px, light_pos[k, 1] - py,
+                               light_pos[k, 2] - pz)
+        ndl = nx * lx + ny * ly + nz * lz
+        counts = ndl > 0  # NaN counts not
+        if counts and light_kind[k] == 2:  # a spot: inside its cone
+            counts = -(lx * light_dir[k, 0] + ly * light_dir[k, 1]
+                       + lz * light_dir[k, 2]) > light_cos[k]
+        if counts:
             lambert += ndl
             if m[12] > 0:
                 rx, ry, rz = 2 * ndl * nx - lx, 2 * ndl * ny - ly, 2 * ndl * nz - lz
