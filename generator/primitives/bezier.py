@@ -44,6 +44,8 @@ BEZIER = np.array([[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 3, 0, 0], [1, 0, 0, 0]], 
 
 #: A normal coefficient counts as zero below this fraction of the patch size squared.
 DEGENERATE = 1e-10
+#: Samples per block of patches whose derivatives are held at once.
+_BLOCK_SAMPLES = 1 << 16
 
 
 def bernstein(t: np.ndarray, order: int = 0) -> np.ndarray:
@@ -147,26 +149,36 @@ def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> 
     n = tessellation
     t = np.arange(n + 1) / n
     b0, b1 = bernstein(t, 0), bernstein(t, 1)
-    pos = _derivative(control, b0, b0)
+    per_patch = (n + 1) ** 2
+    count = len(control)
+    # every array written in place, a block of patches at a time: the generator's peak memory
+    # stays near the mesh's own size (issue 16, part 5; the derivatives P_u, P_v and their
+    # cross product exist for one block only)
+    pos = np.empty((count * per_patch, 3))
+    normals = np.empty((count * per_patch, 3))
+    regular = np.empty(count * per_patch, bool)
+    size = np.ptp(control.reshape(count, -1, 3), axis=1).max(axis=1)  # patch extents
     # Derivatives do not depend on where the patch is, but their rounding does: taken from
     # control points relative to the patch's first one, a collapsed edge's P_v is zero to within
     # the patch's size, not to within its distance from the origin (at 1e5 the lid's normals
     # were 100 degrees off).
     local = control - control[:, :1, :1]
-    pu = _derivative(local, b1, b0)
-    pv = _derivative(local, b0, b1)
+    block = max(1, _BLOCK_SAMPLES // per_patch)
+    for lo in range(0, count, block):
+        hi = min(lo + block, count)
+        rows = slice(lo * per_patch, hi * per_patch)
+        pos[rows] = _derivative(control[lo:hi], b0, b0).reshape(-1, 3)
+        pu = _derivative(local[lo:hi], b1, b0)
+        pv = _derivative(local[lo:hi], b0, b1)
+        normals[rows], regular[rows] = _unit(np.cross(pv, pu).reshape(-1, 3),
+                                             np.repeat(size[lo:hi], per_patch))
 
-    per_patch = (n + 1) ** 2
-    size = np.ptp(control.reshape(len(control), -1, 3), axis=1).max(axis=1)  # patch extents
-    sample_size = np.repeat(size, per_patch)
-    normals, regular = _unit(np.cross(pv, pu).reshape(-1, 3), sample_size)
-
-    have = regular.copy()
+    have = regular  # from here on: has its normal (regular, or given a limit below)
     bad = np.flatnonzero(~regular)
     if bad.size:
         patch, rest = np.divmod(bad, per_patch)
         i, j = np.divmod(rest, n + 1)
-        limit, found = _limit_normals(local[patch], t[i], t[j], sample_size[bad])
+        limit, found = _limit_normals(local[patch], t[i], t[j], size[patch])
         normals[bad[found]] = limit[found]
         have[bad[found]] = True
     for k in np.unique(np.flatnonzero(~have) // per_patch):  # collapsed to a point or a line
@@ -175,14 +187,13 @@ def bezier_patches(patch_file: str, tessellation: int, uv: str = "readable") -> 
         normals[rows][~have[rows]] = mean[0] if usable[0] else (0.0, 1.0, 0.0)
 
     u, v = (x.ravel() for x in np.meshgrid(t, t, indexing="ij"))
-    texcoords = np.stack([u, v] if uv == "original" else [1 - v, 1 - u], 1)
+    texcoords = np.empty((count * per_patch, 2))
+    texcoords.reshape(count, per_patch, 2)[:] = (np.stack([u, v] if uv == "original"
+                                                          else [1 - v, 1 - u], 1))
     # d/du x d/dv is -N: flip to face N = P_v x P_u.  Cells split from (i+1, j) to (i, j+1), as
     # the original generator and the teacher's teapot screenshots do.
     tris = grid_triangles(n, n, flip=True, anti=True)
-    indices = (tris[None] + per_patch * np.arange(len(control))[:, None, None]).reshape(-1, 3)
-    return MeshData(
-        pos.reshape(-1, 3),
-        indices,
-        normals,
-        np.tile(texcoords, (len(control), 1)),
-    )
+    indices = np.empty((count * len(tris), 3), np.int64)
+    np.add(tris[None], per_patch * np.arange(count)[:, None, None],
+           out=indices.reshape(count, len(tris), 3))
+    return MeshData(pos, indices, normals, texcoords)
