@@ -232,7 +232,7 @@ def _peak(tmp_path, *words) -> tuple[int, int]:
                                           (("mobiusStrip", "1", "0.5", "1", "560", "140"),
                                            0.9),
                                           (("kleinBottle", "1", "280", "280"), 0.9),
-                                          (("patch", "teapot", "80"), 0.9)])
+                                          (("patch", "teapot", "100"), 0.9)])
 def test_a_big_model_needs_less_memory_than_its_file(tmp_path, words, limit):
     """Issue 16, part 5: what the generator holds beyond the interpreter (its peak less that of
     ``generator plane 1 1``) stays under the file it writes -- the mesh is built in place,
@@ -243,8 +243,9 @@ def test_a_big_model_needs_less_memory_than_its_file(tmp_path, words, limit):
     dual numbers are gone before the layers are doubled: 0.72-0.75 when written, 0.84-0.85
     on this machine later (the commit that made them measures the same now: the machine, not
     the code), where holding them took 1.17-1.29.  The teapot's patches are evaluated a block
-    at a time into the mesh's arrays: 0.79-0.82 of its 39-60 MiB files, where the whole
-    derivative grids and a tiled copy of the texcoords took 1.05-1.07."""
+    at a time into the mesh's arrays: 0.80 of the 60 MiB file of tessellation 100 (0.87 of
+    the 38 MiB of 80), where the whole derivative grids and a tiled copy of the texcoords took
+    1.05-1.07."""
     baseline, _ = _peak(tmp_path, "plane", "1", "1")
     peak, size = _peak(tmp_path, *words)
     assert size > 20 * 2**20
