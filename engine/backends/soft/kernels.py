@@ -216,7 +216,7 @@ def _light(attr, m, light_kind, light_pos, light_dir, light_cos, tex, rgb):
     """rgb = tex (Ka + Ke + Kd sum max(N.L, 0)) + Ks sum max(V.R, 0)^shininess, with the
     camera at the origin (shading.light_terms).  Written without ``continue`` and with one
     test deciding whether a light counts: numba's code for the loop with two ``continue``s and
-    the normals behind an ``if`` took twice as long (test_4_6's shade: 20 -> 9 ms on one
+    the normals behind an ``if`` took 2-3 times as long (test_4_6's shade: 26 -> 9 ms on one
     thread), for the same numbers."""
     px, py, pz = np.float64(attr[0]), np.float64(attr[1]), np.float64(attr[2])
     lambert = 0.0
