@@ -26,6 +26,14 @@ user starts it, until the window's first frame is drawn (its "first frame" line)
 
 Prints one table: wall seconds per stage, and the total from the process's start (the median
 of ``--runs`` cold processes, with each run's total).
+
+Bytecode: the processes read the engine's compiled modules, as an installed package does (pip
+compiles a package's modules when it installs it; an editable install's are compiled on its
+first run and kept): one untimed process runs first, with PYTHONDONTWRITEBYTECODE taken out of
+the environment, and writes them.  Some sandboxes set that variable -- this project's machine
+does -- and then every process compiled the engine's 80 modules again, 0.14-0.2 s of each
+(importing the engine and the window: 0.22-0.31 s with the bytecode, 0.36-0.51 s without,
+alternated); before this benchmark made sure of the bytecode its figures included that.
 """
 
 from __future__ import annotations
@@ -148,23 +156,28 @@ def main(argv=None) -> int:
         from bench_window import start_xvfb
 
         xvfb, env = start_xvfb()
+    # the bytecode written by an untimed first process, read by the timed ones (docstring)
+    env = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    command = [sys.executable, "-c", _CHILD, args.scene, args.backend, width, height,
+               "window" if args.window else "headless"]
     runs = []
     try:
-        for _ in range(args.runs):
-            done = subprocess.run([sys.executable, "-c", _CHILD, args.scene, args.backend,
-                                   width, height, "window" if args.window else "headless"],
-                                  capture_output=True, text=True, timeout=600, env=env)
+        for k in range(args.runs + 1):
+            done = subprocess.run(command, capture_output=True, text=True, timeout=600,
+                                  env=env)
             if done.returncode != 0:
                 print(done.stderr.strip().splitlines()[-1], file=sys.stderr)
                 return 1
-            runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+            if k:
+                runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
     finally:
         if xvfb is not None:
             xvfb.terminate()
     totals = sorted(run["total"] for run in runs)
     spent = next(run for run in runs if run["total"] == totals[(len(totals) - 1) // 2])
     total = spent.pop("total")
-    print(f"{Path(args.scene).name}, {args.backend}, {args.size}: first frame, cold process")
+    print(f"{Path(args.scene).name}, {args.backend}, {args.size}: first frame, cold process "
+          "(the modules' bytecode read)")
     print(f"{'stage':<10} {'s':>7} {'share':>6}")
     for stage in STAGES:
         value = spent.get(stage, 0.0)
