@@ -312,7 +312,11 @@ def chunk_spheres(paths: PathLevels, chunks: np.ndarray, frames: np.ndarray,
     local = paths.centre[chunks] - paths.loop_centre[paths.chunk_loop[chunks]]
     stretch_of = scale[frame_of]
     radius = paths.radius[chunks] * stretch_of
-    return ChunkSpheres(chunks, transform_rows(frames, frame_of, local), radius, stretch_of,
+    # the centres' columns contiguous (Fortran order): choose_levels' frustum test runs on the
+    # x, y and z columns of the solar system's 32 000 every moving frame (0.95 -> 0.81 ms, the
+    # same answer; 2.1 -> 1.6 ms in a slow minute)
+    centre = np.asfortranarray(transform_rows(frames, frame_of, local))
+    return ChunkSpheres(chunks, centre, radius, stretch_of,
                         np.sqrt(np.einsum("ij,ij->i", local, local)) * stretch_of + radius,
                         frames[frame_of, :3, 3], paths.error[chunks])
 
