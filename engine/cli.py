@@ -27,6 +27,7 @@ from pathlib import Path
 
 from engine import __version__
 from engine.core.console import KeptWarnings, configure_logging, printable
+from engine.core import interrupts
 from engine.core.errors import EngineError, Terminated
 from engine.core.memory import skip_final_collection
 from engine.core.textnum import is_integer, is_number
@@ -522,10 +523,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _terminate(signum, frame):
-    raise Terminated()
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -537,15 +534,19 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     configure_logging()
-    previous = None
-    with contextlib.suppress(ValueError):  # not the main thread (a test): leave SIGTERM be
-        previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = {}
+    with contextlib.suppress(ValueError):  # not the main thread (a test): leave the signals be
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous[signum] = signal.signal(signum, interrupts.handler)
     try:
-        return command(args)
+        code = command(args)
+        interrupts.check()  # a signal whose exception Python dropped on the way (interrupts)
+        return code
     except EngineError as exc:
         print(f"engine: {printable(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:  # Ctrl-C or a kill: outputs are atomic, nothing is left
+        interrupts.taken()
         what = "terminated" if isinstance(exc, Terminated) else "interrupted"
         bar = command is cmd_render and args.frames > 1 and sys.stderr.isatty()
         print(("\n" if bar else "") + f"engine: {what}", file=sys.stderr)  # off the progress bar
@@ -554,8 +555,8 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, before in previous.items():
+            signal.signal(signum, before)
 
 
 def entry() -> int:

@@ -29,6 +29,7 @@ import threading
 import time
 from dataclasses import dataclass
 
+from engine.core import interrupts
 from engine.core.cores import machine_cores
 from engine.core.errors import BackendError, EngineError
 from engine.core.frame import RenderOptions
@@ -240,6 +241,7 @@ class LocalFarm:
         limit = (self.workers - 1) * IN_FLIGHT_PER_WORKER
         try:
             while True:
+                interrupts.check()  # a Ctrl-C or SIGTERM Python dropped (engine.core.interrupts)
                 while len(pending) < limit:
                     item = next(waiting, None)
                     if item is None:

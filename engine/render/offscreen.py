@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from engine.core import interrupts
 from engine.core.errors import BackendError, BudgetError, EngineError, UsageError
 from engine.core.frame import RenderOptions
 from engine.core.memory import MEMORY_BUDGET, release_freed_memory
@@ -106,6 +107,7 @@ def render_frame(scene, t: float = 0.0, size: tuple[int, int] | None = None,
     """Update the scene to time t and draw it; returns the backend, whose ``read_color``,
     ``read_depth`` and ``read_ids`` give the buffers (e.g. for ``scene.pick``).  Without
     ``options``, the defaults with the scene's own axes switch (``<window axis>``)."""
+    interrupts.check()  # every frame: a Ctrl-C or SIGTERM Python dropped is raised here
     if options is None:
         options = RenderOptions(axes=scene.desc.axes)
     width, height = size or scene.window
