@@ -537,6 +537,9 @@ def main(argv: list[str] | None = None) -> int:
     previous = {}
     with contextlib.suppress(ValueError):  # not the main thread (a test): leave the signals be
         for signum in (signal.SIGINT, signal.SIGTERM):
+            inherited = signal.getsignal(signum)
+            if signum == signal.SIGINT and inherited is not signal.default_int_handler:
+                continue  # Ctrl-C ignored (nohup) or handled by whoever runs us: left so
             previous[signum] = signal.signal(signum, interrupts.handler)
     try:
         code = command(args)
