@@ -82,11 +82,7 @@ def test_a_command_that_finishes_with_a_dropped_signal_still_says_so(monkeypatch
         _dropped(signal.SIGINT, monkeypatch)
         return 0
 
-    parser = cli.build_parser()
-    real_parse = parser.parse_args
-    monkeypatch.setattr(cli, "build_parser", lambda: parser)
-    monkeypatch.setattr(parser, "parse_args",
-                        lambda argv: (lambda a: (setattr(a, "run", command), a)[1])(real_parse(argv)))
+    monkeypatch.setattr(cli, "cmd_backends", command)  # what build_parser binds to "backends"
     assert cli.main(["backends"]) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1] == "engine: interrupted"
     interrupts.check()
